@@ -1,0 +1,37 @@
+"""``tamp validate``: load, check and summarize a scenario."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from tamp_cli.console import cli_errors, print_json, stdout
+
+JsonOption = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")]
+
+
+def validate_command(
+    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
+    as_json: JsonOption = False,
+) -> None:
+    """Check a scenario file (schema, names, `after:` cycles, geometry) and summarize it."""
+    with cli_errors():
+        from tamp_cli.scenario import load_scenario
+        from tamp_cli.scenario.summary import summarize
+
+        summary = summarize(load_scenario(scenario))
+        if as_json:
+            print_json({"file": str(scenario), "valid": True, **summary})
+            return
+        out = stdout()
+        out.print(f"{scenario}: valid scenario {summary['name']!r}")
+        out.print(f"  bins:    {', '.join(summary['bins'])}")
+        out.print(f"  objects: {', '.join(summary['objects']) or '(none)'}")
+        for name, deps in summary["after"].items():
+            out.print(f"  {name} after {', '.join(deps)}")
+        goals = [f"{o} in {b}" for o, b in summary["goals"]["in_bin"].items()]
+        if summary["goals"]["clean"]:
+            goals.append(f"{summary['goals']['clean']} clean")
+        out.print(f"  goals:   {'; '.join(goals)}")

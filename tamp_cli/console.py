@@ -1,0 +1,79 @@
+"""Terminal output of the CLI: results to stdout, diagnostics to stderr, JSON for scripts.
+
+Only the CLI (``tamp_cli.main`` and ``tamp_cli.commands``) imports this module; the library returns
+values or raises.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+from collections.abc import Iterator
+from typing import Any
+
+import typer
+from rich.console import Console
+
+from tamp_cli.errors import EXIT_INTERNAL, EXIT_INTERRUPTED, TampError
+
+
+def stdout() -> Console:
+    """Console for results. Created per call so Typer's test runner captures it."""
+    return Console(file=sys.stdout, highlight=False, soft_wrap=True)
+
+
+def stderr() -> Console:
+    """Console for diagnostics."""
+    return Console(file=sys.stderr, highlight=False, soft_wrap=True)
+
+
+def debug_enabled() -> bool:
+    """``TAMP_DEBUG=1`` shows tracebacks instead of one-line errors."""
+    return os.environ.get("TAMP_DEBUG", "") not in ("", "0", "false", "no")
+
+
+def print_json(payload: Any) -> None:
+    """Write ``payload`` as JSON to stdout."""
+    sys.stdout.write(json.dumps(payload, indent=2, default=_default) + "\n")
+
+
+def _default(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    return str(value)
+
+
+def abort(message: str, code: int) -> typer.Exit:
+    """Print ``error: message`` as one line on stderr and return the Exit to raise."""
+    sys.stderr.write(f"error: {message}\n")
+    sys.stderr.flush()
+    return typer.Exit(code)
+
+
+@contextlib.contextmanager
+def cli_errors() -> Iterator[None]:
+    """Map library errors to one line on stderr and the documented exit code.
+
+    Under ``TAMP_DEBUG=1`` the exception propagates with its traceback.
+    """
+    try:
+        yield
+    except TampError as exc:
+        if debug_enabled():
+            raise
+        raise abort(exc.message, exc.exit_code) from None
+    except KeyboardInterrupt:
+        if debug_enabled():
+            raise
+        raise abort("interrupted", EXIT_INTERRUPTED) from None
+    except (typer.Exit, typer.Abort):
+        raise
+    except Exception as exc:
+        if debug_enabled():
+            raise
+        raise abort(
+            f"internal error: {type(exc).__name__}: {exc} (run with TAMP_DEBUG=1 for the traceback)",
+            EXIT_INTERNAL,
+        ) from None

@@ -1,0 +1,60 @@
+"""The ``tamp`` command: a Typer app whose commands are thin wrappers over the library.
+
+Heavy imports (Unified Planning, PyBullet, OMPL) happen inside the commands, so ``tamp --help`` answers
+at once.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from tamp_cli import __version__
+from tamp_cli.commands.pddl import pddl_command
+from tamp_cli.commands.plan import plan_command
+from tamp_cli.commands.schema import schema_command
+from tamp_cli.commands.validate import validate_command
+
+app = typer.Typer(
+    name="tamp",
+    help="Task-and-motion planning for a Franka Panda: YAML scenario -> PDDL plan -> OMPL motions -> PyBullet.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"tamp {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Exit codes: 0 success, 1 no plan or failed goal, 2 bad input, 3 output not writable, 70 internal error."""
+
+
+app.command("plan")(plan_command)
+app.command("pddl")(pddl_command)
+app.command("validate")(validate_command)
+app.command("schema")(schema_command)
+
+
+def _register_optional() -> None:
+    """Commands whose modules are added by later layers register here when present."""
+    from tamp_cli.commands.planners import planners_command
+
+    app.command("planners")(planners_command)
+
+
+_register_optional()
+
+
+def run() -> None:
+    """Console-script entry point."""
+    app()

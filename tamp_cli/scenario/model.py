@@ -1,0 +1,230 @@
+"""The scenario format, declared once as typed pydantic models.
+
+Conventions (see docs/scenario-format.md):
+
+* lengths in metres (keys end in ``_m``), angles in radians (``_rad``), masses in kilograms (``_kg``),
+  times in seconds (``_s``);
+* orientations are unit quaternions in x, y, z, w order (key ``quat_xyzw``);
+* the world frame has z up and the floor at z = 0;
+* unknown keys are rejected everywhere.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+SCHEMA_VERSION = 1
+
+PositiveLength = Annotated[float, Field(gt=0.0, description="length [m], > 0")]
+Vec3 = tuple[float, float, float]
+Size3 = tuple[PositiveLength, PositiveLength, PositiveLength]
+Name = Annotated[
+    str,
+    Field(
+        pattern=r"^[a-z][a-z0-9_]*$",
+        description="identifier: lower-case letters, digits and '_', starting with a letter",
+    ),
+]
+
+
+class StrictModel(BaseModel):
+    """Base for every scenario model: unknown keys are an error, values are immutable."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Pose(StrictModel):
+    """A rigid pose in the world frame."""
+
+    position_m: Vec3 = Field(description="position [m], x y z")
+    quat_xyzw: tuple[float, float, float, float] = Field(
+        default=(0.0, 0.0, 0.0, 1.0), description="orientation as a unit quaternion, x y z w order"
+    )
+
+    @field_validator("quat_xyzw")
+    @classmethod
+    def _unit_quaternion(cls, q: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+        norm = math.sqrt(sum(c * c for c in q))
+        if abs(norm - 1.0) > 1e-3:
+            raise ValueError(f"must be a unit quaternion (x, y, z, w); its norm is {norm:.4g}")
+        x, y, z, w = (c / norm for c in q)
+        return (x, y, z, w)
+
+
+class RobotSpec(StrictModel):
+    """The arm. Only the Franka Panda of pybullet_data (``franka_panda/panda.urdf``) is supported."""
+
+    model: Literal["franka_panda"] = Field(description="robot model; resolved to pybullet_data's URDF")
+    base_pose: Pose = Field(description="pose of panda_link0 [m]")
+    home_joints_rad: tuple[float, float, float, float, float, float, float] = Field(
+        default=(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
+        description="home configuration of the 7 arm joints [rad]; every motion starts here",
+    )
+
+
+class WipeArea(StrictModel):
+    """The rectangle of the table top that the sponge must cover (axis-aligned in the world frame)."""
+
+    center_xy_m: tuple[float, float] = Field(description="centre of the area [m], world x y")
+    size_xy_m: tuple[PositiveLength, PositiveLength] = Field(description="extent of the area [m], x y")
+
+
+class TableSpec(StrictModel):
+    """A table: a top slab on legs that stand on the floor."""
+
+    name: Name
+    size_m: Size3 = Field(description="top slab extents [m]: length x, width y, thickness z")
+    pose: Pose = Field(description="centre of the top surface [m]; its z is the table height")
+    wipe_area: WipeArea | None = Field(
+        default=None, description="area to wipe; the whole top surface when omitted"
+    )
+
+
+class BinSpec(StrictModel):
+    """An open box with walls, standing on the floor or on the table."""
+
+    name: Name
+    size_m: Size3 = Field(description="outer extents [m]: x, y, height z")
+    wall_thickness_m: PositiveLength = Field(default=0.01, description="wall and bottom thickness [m]")
+    pose: Pose = Field(description="centre of the bin's bottom face [m]; must rest on the floor or table")
+
+    @model_validator(mode="after")
+    def _walls_fit(self) -> BinSpec:
+        if 2 * self.wall_thickness_m >= min(self.size_m[0], self.size_m[1]):
+            raise ValueError("wall_thickness_m: two walls must be thinner than the bin's x and y size")
+        return self
+
+
+class BoxShape(StrictModel):
+    """A solid box."""
+
+    kind: Literal["box"]
+    size_m: Size3 = Field(description="extents [m]: x, y, z")
+
+
+class CylinderShape(StrictModel):
+    """A solid upright cylinder (axis along the object's z)."""
+
+    kind: Literal["cylinder"]
+    radius_m: PositiveLength
+    height_m: PositiveLength
+
+
+class UrdfShape(StrictModel):
+    """A URDF shipped with pybullet_data (for example ``tray/traybox.urdf``)."""
+
+    kind: Literal["urdf"]
+    path: str = Field(description="path relative to pybullet_data, e.g. tray/traybox.urdf")
+    scale: Annotated[float, Field(gt=0.0)] = Field(default=1.0, description="global scaling factor")
+    size_m: Size3 = Field(description="bounding box of the scaled model [m], used for placement and grasps")
+
+
+Shape = Annotated[BoxShape | CylinderShape | UrdfShape, Field(discriminator="kind")]
+
+
+def shape_size(shape: BoxShape | CylinderShape | UrdfShape) -> Vec3:
+    """Axis-aligned extents [m] of a shape in its own frame."""
+    if isinstance(shape, CylinderShape):
+        return (2 * shape.radius_m, 2 * shape.radius_m, shape.height_m)
+    return shape.size_m
+
+
+class ObjectSpec(StrictModel):
+    """A movable object that the gripper picks and places into a bin."""
+
+    name: Name
+    shape: Shape
+    pose: Pose = Field(description="centre of the object's bottom face [m]")
+    mass_kg: Annotated[float, Field(gt=0.0)] = Field(description="mass [kg]")
+    after: tuple[Name, ...] = Field(
+        default=(), description="objects that must be in their bins before this one may be picked"
+    )
+
+
+class SpongeSpec(StrictModel):
+    """The wiping tool: a box the robot picks up, wipes with, and puts back."""
+
+    name: Name = "sponge"
+    size_m: Size3 = Field(default=(0.08, 0.05, 0.03), description="extents [m]: x, y, z")
+    pose: Pose = Field(description="centre of the sponge's bottom face [m] where it waits")
+    mass_kg: Annotated[float, Field(gt=0.0)] = 0.05
+
+
+class ToolsSpec(StrictModel):
+    """The tools: the gripper grasps objects, the sponge wipes."""
+
+    gripper: Name = Field(default="l_gripper", description="name of the Panda hand in the task plan")
+    sponge: SpongeSpec
+
+
+class WipeGoal(StrictModel):
+    """Goal: the table is clean, which needs a wipe with the sponge."""
+
+    table: Name
+    after: tuple[Name, ...] | Literal["all"] = Field(
+        default="all", description="objects that must be in bins before wiping; 'all' = every object"
+    )
+
+
+class GoalsSpec(StrictModel):
+    """What must hold at the end."""
+
+    in_bin: dict[Name, Name] = Field(default_factory=dict, description="object name -> bin name")
+    clean: WipeGoal | None = Field(default=None, description="wipe this table (omit for no wiping)")
+
+
+class PlanningSpec(StrictModel):
+    """Planning settings; the CLI options of the same name override them."""
+
+    planner: str = Field(default="psbirrt", description="motion planner name (see `tamp planners`)")
+    time_limit_s: Annotated[float, Field(gt=0.0)] = Field(
+        default=5.0, description="time limit per motion query [s]"
+    )
+    seed: Annotated[int, Field(ge=0)] = Field(default=0, description="seed of every random generator")
+    params: dict[str, float | int | bool | str] = Field(
+        default_factory=dict, description="planner settings, as for `--param NAME=VALUE`"
+    )
+
+
+class ExpectSpec(StrictModel):
+    """What the shipped test catalogue expects of this scenario (ignored by `tamp plan`)."""
+
+    outcome: Literal["success", "bad_input", "no_plan"] = "success"
+    plan_length: Annotated[int, Field(ge=0)] | None = None
+    message_contains: str | None = None
+
+
+class Scenario(StrictModel):
+    """A complete table-cleaning scenario (format version 1)."""
+
+    schema_: Literal[1] = Field(alias="schema", description="format version; must be 1")
+    name: Name
+    description: str = ""
+    robot: RobotSpec
+    table: TableSpec
+    bins: tuple[BinSpec, ...] = Field(min_length=1)
+    objects: tuple[ObjectSpec, ...] = Field(default=())
+    tools: ToolsSpec
+    goals: GoalsSpec
+    planning: PlanningSpec = Field(default_factory=PlanningSpec)
+    expect: ExpectSpec = Field(default_factory=ExpectSpec)
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    def object_names(self) -> list[str]:
+        """Names of the movable objects, in file order."""
+        return [o.name for o in self.objects]
+
+    def bin_names(self) -> list[str]:
+        """Names of the bins, in file order."""
+        return [b.name for b in self.bins]
+
+    def wipe_after(self) -> tuple[str, ...]:
+        """Objects that must be in bins before wiping (resolves ``after: all``)."""
+        if self.goals.clean is None:
+            return ()
+        after = self.goals.clean.after
+        return tuple(self.object_names()) if after == "all" else after

@@ -1,0 +1,184 @@
+"""Build the Unified Planning problem of a scenario, generically for any objects, bins and dependencies.
+
+The encoding follows the source paper (§III-B): actions ``pick``, ``place`` and ``wipe``, plus the
+intermediate ordering actions ``allow_next_pick(o)`` (generated from each object's ``after:`` list) and
+``allow_wiping(t)`` (from the wipe goal's ``after:``). Tool constraints are static facts: only the gripper
+``can_grasp`` objects, only the sponge ``can_wipe`` a table.
+
+Geometric knowledge learned during execution (for example that one object blocks another) enters the
+problem as extra facts through :class:`TaskFacts`; the encoding has the fluents for it from the start, so
+replanning only changes the initial state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import unified_planning.model as upm
+from unified_planning.shortcuts import (
+    BoolType,
+    Fluent,
+    Forall,
+    Implies,
+    InstantaneousAction,
+    Not,
+    Object,
+    Problem,
+    UserType,
+    Variable,
+)
+
+from tamp_cli.scenario.model import Scenario
+
+
+@dataclass(frozen=True)
+class TaskFacts:
+    """The symbolic state a problem starts from (defaults: the scenario's initial state).
+
+    Attributes:
+        in_bin: objects already in a bin (object -> bin).
+        holding: the object in the gripper, if any.
+        ready: objects whose ordering constraints were already released by ``allow_next_pick``.
+        blocked: (object, blocker) pairs: ``object`` cannot be picked while ``blocker`` is on the table.
+        wiping_allowed: ``allow_wiping`` already happened.
+        clean: the table was already wiped.
+    """
+
+    in_bin: dict[str, str] = field(default_factory=dict)
+    holding: str | None = None
+    ready: frozenset[str] = frozenset()
+    blocked: frozenset[tuple[str, str]] = frozenset()
+    wiping_allowed: bool = False
+    clean: bool = False
+
+
+@dataclass
+class TaskModel:
+    """The UP problem plus handles to its parts, for callers that inspect or modify it."""
+
+    problem: Problem
+    objects: dict[str, upm.Object]
+    fluents: dict[str, upm.Fluent]
+
+
+def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskModel:
+    """Return the UP problem for ``scenario``, starting from ``facts`` (default: the initial state)."""
+    facts = facts or TaskFacts()
+    movable = UserType("movable")
+    container = UserType("container")
+    surface = UserType("surface")
+    tool = UserType("tool")
+
+    on_table = Fluent("on_table", BoolType(), o=movable, t=surface)
+    in_bin = Fluent("in_bin", BoolType(), o=movable, b=container)
+    placed = Fluent("placed", BoolType(), o=movable)
+    ready = Fluent("ready", BoolType(), o=movable)
+    holding = Fluent("holding", BoolType(), g=tool, o=movable)
+    hand_empty = Fluent("hand_empty", BoolType(), g=tool)
+    can_grasp = Fluent("can_grasp", BoolType(), g=tool, o=movable)
+    can_wipe = Fluent("can_wipe", BoolType(), s=tool, t=surface)
+    depends = Fluent("depends", BoolType(), o=movable, d=movable)
+    blocked = Fluent("blocked", BoolType(), o=movable, by=movable)
+    needs_clearing = Fluent("needs_clearing", BoolType(), o=movable, t=surface)
+    wiping_allowed = Fluent("wiping_allowed", BoolType(), t=surface)
+    dirty = Fluent("dirty", BoolType(), t=surface)
+    clean = Fluent("clean", BoolType(), t=surface)
+
+    other = Variable("other", movable)
+
+    pick = InstantaneousAction("pick", o=movable, t=surface, g=tool)
+    o, t, g = pick.parameters
+    pick.add_precondition(on_table(o, t))
+    pick.add_precondition(ready(o))
+    pick.add_precondition(can_grasp(g, o))
+    pick.add_precondition(hand_empty(g))
+    pick.add_precondition(Forall(Implies(blocked(o, other), placed(other)), other))
+    pick.add_effect(on_table(o, t), False)
+    pick.add_effect(holding(g, o), True)
+    pick.add_effect(hand_empty(g), False)
+
+    place = InstantaneousAction("place", o=movable, b=container, g=tool)
+    o, b, g = place.parameters
+    place.add_precondition(holding(g, o))
+    place.add_effect(holding(g, o), False)
+    place.add_effect(hand_empty(g), True)
+    place.add_effect(in_bin(o, b), True)
+    place.add_effect(placed(o), True)
+
+    allow_next_pick = InstantaneousAction("allow_next_pick", o=movable)
+    (o,) = allow_next_pick.parameters
+    allow_next_pick.add_precondition(Not(ready(o)))
+    allow_next_pick.add_precondition(Forall(Implies(depends(o, other), placed(other)), other))
+    allow_next_pick.add_effect(ready(o), True)
+
+    allow_wiping = InstantaneousAction("allow_wiping", t=surface)
+    (t,) = allow_wiping.parameters
+    allow_wiping.add_precondition(Not(wiping_allowed(t)))
+    allow_wiping.add_precondition(Forall(Implies(needs_clearing(other, t), placed(other)), other))
+    allow_wiping.add_effect(wiping_allowed(t), True)
+
+    wipe = InstantaneousAction("wipe", t=surface, s=tool)
+    t, s = wipe.parameters
+    wipe.add_precondition(dirty(t))
+    wipe.add_precondition(wiping_allowed(t))
+    wipe.add_precondition(can_wipe(s, t))
+    # The arm takes the sponge with its hand, so the gripper must be free.
+    any_tool = Variable("any_tool", tool)
+    wipe.add_precondition(Forall(Not(holding(any_tool, other)), any_tool, other))
+    wipe.add_effect(dirty(t), False)
+    wipe.add_effect(clean(t), True)
+
+    problem = Problem(scenario.name)
+    for fl in (on_table, in_bin, placed, ready, holding, hand_empty, can_grasp, can_wipe, depends, blocked,
+               needs_clearing, wiping_allowed, dirty, clean):
+        problem.add_fluent(fl, default_initial_value=False)
+    for action in (pick, place, allow_next_pick, allow_wiping, wipe):
+        problem.add_action(action)
+
+    objs: dict[str, upm.Object] = {}
+    table_obj = Object(scenario.table.name, surface)
+    objs[scenario.table.name] = table_obj
+    gripper = Object(scenario.tools.gripper, tool)
+    sponge = Object(scenario.tools.sponge.name, tool)
+    objs[gripper.name] = gripper
+    objs[sponge.name] = sponge
+    for bin_spec in scenario.bins:
+        objs[bin_spec.name] = Object(bin_spec.name, container)
+    for obj in scenario.objects:
+        objs[obj.name] = Object(obj.name, movable)
+    problem.add_objects(objs.values())
+
+    problem.set_initial_value(can_wipe(sponge, table_obj), True)
+    problem.set_initial_value(hand_empty(gripper), facts.holding is None)
+    clear_first = set(scenario.wipe_after())
+    for obj in scenario.objects:
+        o_ = objs[obj.name]
+        problem.set_initial_value(can_grasp(gripper, o_), True)
+        done = obj.name in facts.in_bin
+        if done:
+            problem.set_initial_value(in_bin(o_, objs[facts.in_bin[obj.name]]), True)
+            problem.set_initial_value(placed(o_), True)
+        elif facts.holding == obj.name:
+            problem.set_initial_value(holding(gripper, o_), True)
+        else:
+            problem.set_initial_value(on_table(o_, table_obj), True)
+        problem.set_initial_value(ready(o_), not obj.after or obj.name in facts.ready)
+        for dep in obj.after:
+            problem.set_initial_value(depends(o_, objs[dep]), True)
+        if obj.name in clear_first:
+            problem.set_initial_value(needs_clearing(o_, table_obj), True)
+    for obj_name, blocker in sorted(facts.blocked):
+        problem.set_initial_value(blocked(objs[obj_name], objs[blocker]), True)
+    problem.set_initial_value(wiping_allowed(table_obj), facts.wiping_allowed)
+    problem.set_initial_value(dirty(table_obj), not facts.clean)
+    problem.set_initial_value(clean(table_obj), facts.clean)
+
+    for obj_name, bin_name in scenario.goals.in_bin.items():
+        problem.add_goal(in_bin(objs[obj_name], objs[bin_name]))
+    if scenario.goals.clean is not None:
+        problem.add_goal(clean(table_obj))
+    fluents = {f.name: f for f in problem.fluents}
+    return TaskModel(problem=problem, objects=objs, fluents=fluents)
+
+
+__all__ = ["TaskFacts", "TaskModel", "build_problem"]
