@@ -26,7 +26,7 @@ def ensure_dir(path: Path) -> Path:
     return path
 
 
-def write_with(path: Path, writer: Callable[[Path], None]) -> Path:
+def write_with(path: Path, writer: Callable[[Path], object]) -> Path:
     """Call ``writer(tmp_path)`` and atomically move the result to ``path``.
 
     The temporary file lives beside ``path`` so the final ``os.replace`` is a same-filesystem rename.

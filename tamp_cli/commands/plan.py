@@ -12,7 +12,12 @@ from tamp_cli.console import cli_errors, print_json, stdout
 
 def plan_command(
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
-    as_json: Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")] = False,
+    task_only: Annotated[
+        bool, typer.Option("--task-only", help="Stop after the task plan (no motion).")
+    ] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")
+    ] = False,
 ) -> None:
     """Plan SCENARIO: build its PDDL task with Unified Planning and solve it with Fast Downward."""
     with cli_errors():
@@ -23,7 +28,12 @@ def plan_command(
         plan = solve_task(loaded)
         if as_json:
             print_json(
-                {"scenario": loaded.name, "planner": plan.planner, "plan": plan.as_strings(), "task_time_s": plan.time_s}
+                {
+                    "scenario": loaded.name,
+                    "planner": plan.planner,
+                    "plan": plan.as_strings(),
+                    "task_time_s": plan.time_s,
+                }
             )
             return
         out = stdout()

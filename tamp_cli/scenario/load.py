@@ -53,7 +53,7 @@ def _read(path: Path) -> str:
 def _compose(path: Path, text: str) -> yaml.Node | None:
     """Parse to a node tree (for line numbers); YAML syntax errors name their line and column."""
     try:
-        return yaml.compose(text, Loader=yaml.SafeLoader)
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
@@ -61,6 +61,26 @@ def _compose(path: Path, text: str) -> yaml.Node | None:
         raise ScenarioError(f"{where}: YAML syntax error: {problem}") from exc
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{path}: YAML error: {exc}") from exc
+    if root is not None:
+        _reject_duplicate_keys(path, root)
+    return root
+
+
+def _reject_duplicate_keys(path: Path, node: yaml.Node) -> None:
+    """PyYAML silently keeps the last of two equal keys; a scenario must not say a thing twice."""
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[str, int] = {}
+        for key, value in node.value:
+            name = str(getattr(key, "value", ""))
+            if name in seen:
+                raise ScenarioError(
+                    f"{path}:{key.start_mark.line + 1}: duplicate key {name!r} (first given on line {seen[name]})"
+                )
+            seen[name] = key.start_mark.line + 1
+            _reject_duplicate_keys(path, value)
+    elif isinstance(node, yaml.SequenceNode):
+        for item in node.value:
+            _reject_duplicate_keys(path, item)
 
 
 def _node_at(root: yaml.Node | None, loc: Sequence[int | str]) -> yaml.Node | None:

@@ -29,6 +29,7 @@ from unified_planning.shortcuts import (
 )
 
 from tamp_cli.scenario.model import Scenario
+from tamp_cli.scenario.relations import stacked_pairs
 
 
 @dataclass(frozen=True)
@@ -59,11 +60,17 @@ class TaskModel:
     problem: Problem
     objects: dict[str, upm.Object]
     fluents: dict[str, upm.Fluent]
+    facts: TaskFacts
+
+
+def initial_facts(scenario: Scenario) -> TaskFacts:
+    """The task state at the start: every object on the table; an object under another is blocked."""
+    return TaskFacts(blocked=stacked_pairs(scenario))
 
 
 def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskModel:
-    """Return the UP problem for ``scenario``, starting from ``facts`` (default: the initial state)."""
-    facts = facts or TaskFacts()
+    """Return the UP problem for ``scenario``, starting from ``facts`` (default: :func:`initial_facts`)."""
+    facts = facts if facts is not None else initial_facts(scenario)
     movable = UserType("movable")
     container = UserType("container")
     surface = UserType("surface")
@@ -129,8 +136,22 @@ def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskMod
     wipe.add_effect(clean(t), True)
 
     problem = Problem(scenario.name)
-    for fl in (on_table, in_bin, placed, ready, holding, hand_empty, can_grasp, can_wipe, depends, blocked,
-               needs_clearing, wiping_allowed, dirty, clean):
+    for fl in (
+        on_table,
+        in_bin,
+        placed,
+        ready,
+        holding,
+        hand_empty,
+        can_grasp,
+        can_wipe,
+        depends,
+        blocked,
+        needs_clearing,
+        wiping_allowed,
+        dirty,
+        clean,
+    ):
         problem.add_fluent(fl, default_initial_value=False)
     for action in (pick, place, allow_next_pick, allow_wiping, wipe):
         problem.add_action(action)
@@ -178,7 +199,7 @@ def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskMod
     if scenario.goals.clean is not None:
         problem.add_goal(clean(table_obj))
     fluents = {f.name: f for f in problem.fluents}
-    return TaskModel(problem=problem, objects=objs, fluents=fluents)
+    return TaskModel(problem=problem, objects=objs, fluents=fluents, facts=facts)
 
 
-__all__ = ["TaskFacts", "TaskModel", "build_problem"]
+__all__ = ["TaskFacts", "TaskModel", "build_problem", "initial_facts"]
