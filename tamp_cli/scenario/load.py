@@ -138,6 +138,8 @@ def _describe_validation_error(path: Path, root: yaml.Node | None, exc: Validati
     """One line for the first schema error (and a count of the others)."""
     errors = exc.errors(include_url=False)
     first = errors[0]
+    # A failed list item also makes its parent list fail (e.g. "too short"): count only other places.
+    errors = [e for e in errors if e is first or tuple(e["loc"]) != tuple(first["loc"])[: len(e["loc"])]]
     loc = _clean_loc(first["loc"])
     message = _message(first)
     extra = f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
@@ -160,6 +162,8 @@ def _message(error: Any) -> str:
     kind = error["type"]
     if kind == "extra_forbidden":
         return "unknown key (check the spelling; `tamp schema` lists the valid keys)"
+    if kind == "missing" and isinstance(error["loc"][-1], int):
+        return f"too few values: item {error['loc'][-1]} is missing"
     if kind == "missing":
         return "required key is missing"
     if kind == "literal_error":
