@@ -1,0 +1,206 @@
+"""The motion layer's working state: the planning world, its checker, the settings and the query log.
+
+:class:`MotionContext` plans the joint-space pieces (OMPL) and the straight tool lines (IK) that the action
+primitives in :mod:`tamp_cli.motion.actions` assemble, and records every motion query for the report.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_cli.geometry import Quat, Vec3
+from tamp_cli.motion.cartesian import CartesianResult, follow_line
+from tamp_cli.motion.ompl_query import MotionResult, MotionStatus, path_length, plan_motion
+from tamp_cli.world.collision import CollisionChecker
+from tamp_cli.world.ik import IKResult, solve_ik
+from tamp_cli.world.world import World
+
+FloatArray = NDArray[np.float64]
+
+#: Resolution of the independent re-check of every path before execution [rad].
+RECHECK_RESOLUTION_RAD = 0.005
+
+
+@dataclass(frozen=True)
+class MotionSettings:
+    """How motion queries are solved.
+
+    Attributes:
+        planner: registry name (see ``tamp planners``).
+        time_limit_s: budget per joint-space query [s].
+        seed: base seed; query k uses ``seed * 1000 + k``.
+        params: planner settings (``--param``).
+        ik_seeds: IK seeds per key pose (grasp, release).
+        max_candidates: grasp or placement candidates tried per action before it is declared infeasible.
+    """
+
+    planner: str = "psbirrt"
+    time_limit_s: float = 5.0
+    seed: int = 0
+    params: Mapping[str, Any] = field(default_factory=dict)
+    ik_seeds: int = 8
+    max_candidates: int = 12
+
+
+class FailureKind(enum.Enum):
+    """Why an action has no motion."""
+
+    UNREACHABLE = "unreachable"
+    START_IN_COLLISION = "start_in_collision"
+    TIMEOUT = "timeout"
+    FAILED_CHECK = "failed_independent_check"
+    NO_CANDIDATE = "no_candidate"
+
+
+@dataclass
+class MotionFailure:
+    """An action that could not be turned into motion.
+
+    Attributes:
+        kind: the category.
+        message: one line for the terminal, naming the object, the action and what was tried.
+        blockers: movable bodies found in the way (IK or paths collided with them), most frequent first.
+    """
+
+    kind: FailureKind
+    message: str
+    blockers: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class QueryRecord:
+    """One solved or failed motion query, for the report."""
+
+    action_index: int
+    label: str
+    kind: str
+    status: str
+    planner: str
+    planning_time_s: float
+    length_rad: float
+    collision_checks: int
+    message: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+
+class MotionContext:
+    """Plans motion pieces in the planning world and logs each query."""
+
+    def __init__(self, world: World, checker: CollisionChecker, settings: MotionSettings) -> None:
+        self.world = world
+        self.checker = checker
+        self.settings = settings
+        self.records: list[QueryRecord] = []
+        self._n_queries = 0
+        self.rng = np.random.default_rng(settings.seed)
+
+    # ----------------------------------------------------------------------------- allowances
+    @contextmanager
+    def touching(self, *names: str | None) -> Iterator[None]:
+        """Within the block the hand and what it holds may touch these bodies."""
+        previous = self.world.filters.ignored
+        allowed = [n for n in names if n]
+        self.checker.set_ignored(set(previous) | set(allowed))
+        try:
+            yield
+        finally:
+            self.checker.set_ignored(previous)
+
+    # ------------------------------------------------------------------------------- queries
+    def next_seed(self) -> int:
+        self._n_queries += 1
+        return self.settings.seed * 1000 + self._n_queries
+
+    def ik(self, position: Vec3, quat: Quat, q_hint: FloatArray | None) -> IKResult:
+        """IK for a key pose with the configured number of seeds."""
+        return solve_ik(
+            self.world, self.checker, position, quat, seeds=self.settings.ik_seeds, rng=self.rng, q_hint=q_hint
+        )
+
+    def line(
+        self, action_index: int, label: str, q_start: FloatArray, points: list[Vec3], quat: Quat
+    ) -> CartesianResult:
+        """Follow a tool polyline from ``q_start`` (see :func:`follow_line`) and re-check it independently."""
+        before = self.checker.n_state_checks
+        result = follow_line(self.world, self.checker, q_start, points, quat, rng=self.rng)
+        if result.ok and result.path is not None:
+            ok, why = self.recheck(result.path)
+            if not ok:
+                result = CartesianResult(False, None, f"independent check: {why}")
+        self.records.append(
+            QueryRecord(
+                action_index,
+                label,
+                "cartesian",
+                "solved" if result.ok else "failed",
+                "ik",
+                0.0,
+                path_length(result.path) if result.path is not None else 0.0,
+                self.checker.n_state_checks - before,
+                result.reason,
+            )
+        )
+        return result
+
+    def free(self, action_index: int, label: str, q_start: FloatArray, q_goal: FloatArray) -> MotionResult:
+        """Plan a joint-space path with the configured planner; the result is re-checked independently."""
+        result = plan_motion(
+            self.checker,
+            q_start,
+            q_goal,
+            planner=self.settings.planner,
+            time_limit_s=self.settings.time_limit_s,
+            seed=self.next_seed(),
+            params=self.settings.params,
+            independent_check=self.recheck,
+            describe_collision=self.describe,
+        )
+        self.records.append(
+            QueryRecord(
+                action_index,
+                label,
+                "joint",
+                result.status.value,
+                result.planner,
+                result.planning_time_s,
+                result.length_rad,
+                result.collision_checks,
+                result.message,
+            )
+        )
+        return result
+
+    def recheck(self, path: FloatArray) -> tuple[bool, str]:
+        """The independent, finer re-check of a path (a different code path from the planner's checker)."""
+        from tamp_cli.world.validate import validate_path
+
+        check = validate_path(self.world, path, resolution=RECHECK_RESOLUTION_RAD)
+        return bool(check.ok), str(getattr(check, "message", "") or "")
+
+    def describe(self, q: FloatArray) -> str:
+        """``link vs body`` for the first colliding pair at ``q``."""
+        pairs = self.checker.colliding_pairs(q)
+        if pairs:
+            return f"{pairs[0][0]} vs {pairs[0][1]}"
+        if np.any(q < self.checker.lower) or np.any(q > self.checker.upper):
+            return "outside the joint limits"
+        return "in collision"
+
+
+def motion_failure_from(result: MotionResult, what: str) -> MotionFailure:
+    """Turn a failed joint-space query into a :class:`MotionFailure` naming ``what`` was planned."""
+    kind = {
+        MotionStatus.INVALID_START: FailureKind.START_IN_COLLISION,
+        MotionStatus.INVALID_GOAL: FailureKind.UNREACHABLE,
+        MotionStatus.FAILED_CHECK: FailureKind.FAILED_CHECK,
+    }.get(result.status, FailureKind.TIMEOUT)
+    return MotionFailure(kind, f"{what}: {result.message} (planner {result.planner})")

@@ -1,0 +1,197 @@
+"""One joint-space motion query solved in OMPL: SimpleSetup, a registry planner, PathSimplifier, re-check.
+
+The state space is ``RealVectorStateSpace(7)`` with the checker's joint limits. OMPL's own edge checks
+(``DiscreteMotionValidator``, used by its built-in planners and by ``PathSimplifier``) run at the same
+resolution as our planners' ``check_motion``, so every planner is judged by the same collision checker.
+Every returned path is re-checked by an independent validator at a finer resolution before anyone may
+execute it.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class MotionStatus(enum.Enum):
+    """Outcome of a motion query."""
+
+    SOLVED = "solved"
+    TIMEOUT = "timeout"
+    APPROXIMATE = "approximate"
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+    FAILED_CHECK = "failed_independent_check"
+
+
+@dataclass
+class MotionResult:
+    """A solved or failed motion query.
+
+    Attributes:
+        status: the outcome; ``path`` is set exactly when it is SOLVED.
+        path: (N, 7) joint waypoints [rad], simplified and independently checked.
+        planner: registry name of the planner.
+        planning_time_s: time inside the planner's ``solve`` [s].
+        simplify_time_s: time inside OMPL's PathSimplifier [s].
+        length_rad: L2 length of ``path`` in joint space [rad].
+        raw_length_rad: length before simplification [rad].
+        collision_checks: state checks spent on this query (planner + simplifier + re-check).
+        message: a one-line explanation for failures.
+    """
+
+    status: MotionStatus
+    planner: str
+    path: FloatArray | None = None
+    planning_time_s: float = 0.0
+    simplify_time_s: float = 0.0
+    length_rad: float = 0.0
+    raw_length_rad: float = 0.0
+    collision_checks: int = 0
+    message: str = ""
+    details: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if (self.status is MotionStatus.SOLVED) != (self.path is not None):
+            raise ValueError("a motion result has a path exactly when it is SOLVED")
+
+    @property
+    def ok(self) -> bool:
+        return self.status is MotionStatus.SOLVED
+
+
+def path_length(path: FloatArray) -> float:
+    """Sum of the L2 joint-space lengths of the path's edges [rad]."""
+    if len(path) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+def build_setup(checker: Any) -> Any:
+    """An ``og.SimpleSetup`` over the checker's joint box whose validity checker is ``checker.is_valid``."""
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    dof = len(checker.lower)
+    space = ob.RealVectorStateSpace(dof)
+    bounds = ob.RealVectorBounds(dof)
+    for i in range(dof):
+        bounds.setLow(i, float(checker.lower[i]))
+        bounds.setHigh(i, float(checker.upper[i]))
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+
+    def is_valid(state: Any) -> bool:
+        return bool(checker.is_valid(np.fromiter((state[i] for i in range(dof)), dtype=np.float64, count=dof)))
+
+    setup.setStateValidityChecker(is_valid)
+    si = setup.getSpaceInformation()
+    si.setStateValidityCheckingResolution(checker.resolution / space.getMaximumExtent())
+    return setup
+
+
+def plan_motion(
+    checker: Any,
+    start: FloatArray,
+    goal: FloatArray,
+    *,
+    planner: str,
+    time_limit_s: float,
+    seed: int,
+    params: Mapping[str, Any] | None = None,
+    simplify: bool = True,
+    independent_check: Callable[[FloatArray], tuple[bool, str]] | None = None,
+    describe_collision: Callable[[FloatArray], str] | None = None,
+) -> MotionResult:
+    """Plan from ``start`` to ``goal`` (both (7,) [rad]) with the registry planner ``planner``.
+
+    Args:
+        checker: a :class:`planners.checker.MotionChecker` (the PyBullet one in a run).
+        time_limit_s: wall-time budget of the planner [s] (iteration budgets come from ``params``).
+        seed: seeds OMPL's RNG and our planners' generators, so a query is reproducible.
+        independent_check: ``path -> (ok, reason)``; a path that fails it is a FAILED_CHECK.
+        describe_collision: ``q -> "link vs body"`` for start/goal error messages.
+    """
+    from ompl import util as ou
+
+    from planners import make_planner
+
+    ou.setLogLevel(ou.LOG_WARN)
+    checks_before = int(checker.n_state_checks)
+    name = planner
+    for label, q, status in (("start", start, MotionStatus.INVALID_START), ("goal", goal, MotionStatus.INVALID_GOAL)):
+        if not checker.is_valid(q):
+            why = describe_collision(q) if describe_collision else "in collision or out of joint limits"
+            return MotionResult(status, name, message=f"{label} configuration is invalid: {why}")
+
+    setup = build_setup(checker)
+    si = setup.getSpaceInformation()
+    space = setup.getStateSpace()
+    start_state, goal_state = space.allocState(), space.allocState()
+    for i in range(len(start)):
+        start_state[i] = float(start[i])
+        goal_state[i] = float(goal[i])
+    setup.setStartAndGoalStates(start_state, goal_state)
+    setup.setPlanner(make_planner(name, si, params, checker=checker, seed=seed))
+
+    t0 = time.perf_counter()
+    solved = setup.solve(float(time_limit_s))
+    planning_time = time.perf_counter() - t0
+    exact = bool(solved) and setup.haveExactSolutionPath()
+    if not exact:
+        status = MotionStatus.APPROXIMATE if bool(solved) else MotionStatus.TIMEOUT
+        return MotionResult(
+            status,
+            name,
+            planning_time_s=planning_time,
+            collision_checks=int(checker.n_state_checks) - checks_before,
+            message=f"no exact path within {time_limit_s:g} s" + (" (approximate only)" if bool(solved) else ""),
+        )
+    raw = _path_array(setup.getSolutionPath(), len(start))
+    simplify_time = 0.0
+    if simplify:
+        t1 = time.perf_counter()
+        setup.simplifySolution(max(0.05, min(1.0, float(time_limit_s))))
+        simplify_time = time.perf_counter() - t1
+    path = _path_array(setup.getSolutionPath(), len(start))
+    # Keep the exact query endpoints (simplification never moves them, but guard the float round trip).
+    path[0], path[-1] = start, goal
+    if independent_check is not None:
+        ok, reason = independent_check(path)
+        if not ok:
+            return MotionResult(
+                MotionStatus.FAILED_CHECK,
+                name,
+                planning_time_s=planning_time,
+                simplify_time_s=simplify_time,
+                collision_checks=int(checker.n_state_checks) - checks_before,
+                message=f"path failed the independent check: {reason}",
+            )
+    return MotionResult(
+        MotionStatus.SOLVED,
+        name,
+        path=path,
+        planning_time_s=planning_time,
+        simplify_time_s=simplify_time,
+        length_rad=path_length(path),
+        raw_length_rad=path_length(raw),
+        collision_checks=int(checker.n_state_checks) - checks_before,
+    )
+
+
+def _path_array(path: Any, dof: int) -> FloatArray:
+    n = path.getStateCount()
+    out = np.empty((n, dof))
+    for k in range(n):
+        state = path.getState(k)
+        for i in range(dof):
+            out[k, i] = state[i]
+    return out

@@ -1,0 +1,68 @@
+"""What the motion layer hands to execution: a sequence of segments of joint waypoints and gripper events."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class SegmentKind(enum.Enum):
+    """How a segment was made and how execution treats it.
+
+    * ``FREE``: a joint-space path planned in OMPL (transfer, approach from afar).
+    * ``CARTESIAN``: a straight line of the tool in task space, followed by IK (approach, lift, retreat).
+    * ``WIPE``: a Cartesian coverage stroke with the sponge on the table; execution tracks coverage.
+    * ``CLOSE``: close the fingers on ``obj`` and hold it (``path`` is the single configuration).
+    * ``OPEN``: open the fingers and let ``obj`` go (``path`` is the single configuration).
+    """
+
+    FREE = "free"
+    CARTESIAN = "cartesian"
+    WIPE = "wipe"
+    CLOSE = "close"
+    OPEN = "open"
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One piece of motion.
+
+    Attributes:
+        action_index: index of the task-plan step this segment belongs to.
+        action: the step, e.g. ``pick(tray1, table1, l_gripper)``.
+        label: what the segment does, e.g. ``approach``, ``lift``, ``transfer``.
+        kind: see :class:`SegmentKind`.
+        path: (N, 7) joint waypoints [rad]; N >= 1. Consecutive waypoints are collision-free edges.
+        obj: the object grasped (CLOSE), released (OPEN), or carried during this segment, if any.
+        allowed_contacts: bodies the robot (and what it carries) may touch during this segment without it
+            counting as an unplanned contact, e.g. the object being grasped, or the table while wiping.
+        finger_opening_m: finger joint position [m] to hold during the segment (each finger).
+    """
+
+    action_index: int
+    action: str
+    label: str
+    kind: SegmentKind
+    path: FloatArray
+    obj: str | None = None
+    allowed_contacts: frozenset[str] = field(default_factory=frozenset)
+    finger_opening_m: float = 0.04
+
+    def __post_init__(self) -> None:
+        if self.path.ndim != 2 or self.path.shape[1] != 7 or len(self.path) < 1:
+            raise ValueError(f"segment path must have shape (N >= 1, 7), got {self.path.shape}")
+        if self.kind in (SegmentKind.CLOSE, SegmentKind.OPEN) and self.obj is None:
+            raise ValueError(f"a {self.kind.value} segment needs the object it grasps or releases")
+
+    @property
+    def start(self) -> FloatArray:
+        return self.path[0]
+
+    @property
+    def end(self) -> FloatArray:
+        return self.path[-1]
