@@ -8,6 +8,7 @@ waypoints passes the collision checker.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,7 +41,7 @@ class CartesianResult:
 def polyline_points(points: Sequence[Vec3], step_m: float = CARTESIAN_STEP_M) -> list[Vec3]:
     """Points along the polyline through ``points`` at most ``step_m`` apart, the corners included."""
     out: list[Vec3] = [points[0]]
-    for a, b in zip(points, points[1:]):
+    for a, b in itertools.pairwise(points):
         n = max(1, math.ceil(math.dist(a, b) / step_m))
         for k in range(1, n + 1):
             t = k / n
