@@ -1,0 +1,194 @@
+"""Bi-RRT* (B-RRT*): two RRT* trees grown and rewired alternately, connected through the cheapest
+collision-free edge, anytime, with informed sample rejection once a solution exists.
+
+References:
+
+* M. Jordan and A. Perez, "Optimal Bidirectional Rapidly-Exploring Random Trees", MIT CSAIL Technical
+  Report MIT-CSAIL-TR-2013-021, 2013, http://hdl.handle.net/1721.1/79884.
+* B. Akgun and M. Stilman, "Sampling Heuristics for Optimal Motion Planning in High Dimensions",
+  IEEE/RSJ International Conference on Intelligent Robots and Systems (IROS), 2011, pp. 2640-2645,
+  doi:10.1109/IROS.2011.6095077.
+
+Each iteration (algorithms.md §4): sample (from the informed PHS once a path of cost ``c_best`` exists, so
+samples that cannot improve it are never used), extend the current tree by at most ``range``, choose the
+lowest-cost collision-free parent in its RRT* neighbourhood, rewire that tree (descendant costs updated),
+then try to connect the new node to the other tree: candidates are its RRT* neighbourhood plus its nearest
+node there, in ascending total cost, and the first collision-free edge that beats ``c_best`` is stored as a
+connection ``(start node, goal node)``. After every rewire the cost of every stored connection is
+recomputed from the trees, so ``c_best`` only ever decreases. The trees then swap roles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planners.base import NumpyPlanner, Outcome, Query, closest_branch
+from planners.rrtstar import choose_parent, neighbourhood, rewire, rewiring_constants
+from planners.sampling import InformedSampler, UniformSampler
+from planners.settings import PlannerSettings, setting
+from planners.tree import Tree
+
+__all__ = ["BiRRTstar", "BiRRTstarSettings"]
+
+FloatArray = NDArray[np.float64]
+_SAMPLING_ATTEMPTS = 100
+
+
+@dataclass(frozen=True)
+class BiRRTstarSettings(PlannerSettings):
+    """Settings of :class:`BiRRTstar` (plus ``range``, ``max_iterations``, ``seed``)."""
+
+    rewire_factor: float = setting(1.1, "multiplier of the k_rrt / r_rrt lower bounds (as RRT*)",
+                                   low=0.0, low_open=True, high=100.0)
+    use_k_nearest: bool = setting(False, "k-nearest neighbourhood instead of the radius rule (see rrtstar)")
+    informed_sampling: bool = setting(
+        True, "once a solution of cost c_best exists, sample only the informed set (PHS) that can improve it")
+    cost_threshold: float | None = setting(
+        None, "stop once the best path length [rad] is <= this; None = the OMPL objective's threshold",
+        low=0.0)
+
+
+class _Connections:
+    """Connection edges between the start tree (0) and the goal tree (1)."""
+
+    def __init__(self) -> None:
+        self.start: list[int] = []
+        self.goal: list[int] = []
+        self.length: list[float] = []
+
+    def __len__(self) -> int:
+        return len(self.start)
+
+    def add(self, i_start: int, i_goal: int, length: float) -> None:
+        self.start.append(i_start)
+        self.goal.append(i_goal)
+        self.length.append(length)
+
+    def best(self, trees: list[Tree]) -> tuple[float, int]:
+        """(cost, index) of the cheapest connection with the trees' current costs."""
+        total = trees[0].cost[self.start] + np.asarray(self.length) + trees[1].cost[self.goal]
+        k = int(np.argmin(total))
+        return float(total[k]), k
+
+
+class BiRRTstar(NumpyPlanner):
+    """Bi-RRT*, Jordan & Perez 2013 (MIT-CSAIL-TR-2013-021) with Akgun & Stilman's (IROS 2011,
+    doi:10.1109/IROS.2011.6095077) informed rejection. Anytime, like :class:`~planners.rrtstar.RRTstar`."""
+
+    NAME: ClassVar[str] = "birrtstar"
+    Settings: ClassVar[type[PlannerSettings]] = BiRRTstarSettings
+
+    def _search(self, query: Query, pdef: Any) -> Outcome:
+        s = self.settings
+        assert isinstance(s, BiRRTstarSettings) and self.checker is not None
+        checker = self.checker
+        check = checker.check_motion
+        trees = [Tree(self._dof, track_children=True), Tree(self._dof, track_children=True)]
+        for q in query.starts:
+            trees[0].add(q, -1)
+        for q in query.goals:
+            trees[1].add(q, -1)
+        self.trees = trees
+        k_rrt, r_rrt = rewiring_constants(checker.lower, checker.upper, s.rewire_factor)
+        uniform = UniformSampler(checker.lower, checker.upper, self._rng)
+        informed = None
+        if s.informed_sampling and len(query.starts) == 1 and len(query.goals) == 1:
+            informed = InformedSampler(query.starts[0], query.goals[0], checker.lower, checker.upper, self._rng)
+        conns = _Connections()
+        best, best_k = math.inf, -1
+        target_cost = self._cost_target(pdef)
+        rng_max = self._range
+        budget = self._budget()
+        ptc = query.ptc
+        grow = 0
+        while self._iterations < budget and not ptc() and best > target_cost:
+            self._iterations += 1
+            tree, other = trees[grow], trees[1 - grow]
+            grow = 1 - grow
+            for q in query.more_goals(len(trees[1])):
+                trees[1].add(q, -1)
+                informed = None  # several goals: the single-pair PHS no longer bounds the informed set
+            x = self._sample(uniform, informed, trees, best) if s.informed_sampling else uniform.sample()
+            if x is None:
+                continue
+            i_near = tree.nearest(x)
+            q_near = tree.q[i_near]
+            delta = x - q_near
+            d = math.sqrt(float(delta @ delta))
+            if d <= 1e-12:
+                continue
+            q_new = q_near + delta * (rng_max / d) if d > rng_max else x.copy()
+            if not check(q_near, q_new):
+                continue
+            nbrs, dist = neighbourhood(tree, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
+                                       max_dist=rng_max)
+            cache: dict[int, bool] = {i_near: True}
+            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache)
+            i_new = tree.add(q_new, parent, cost)
+            changed = rewire(tree, i_new, nbrs, dist, check, cache) > 0
+            link = self._connect(tree, other, i_new, best, k_rrt, r_rrt)
+            if link is not None:
+                j, length = link
+                if tree is trees[0]:
+                    conns.add(i_new, j, length)
+                else:
+                    conns.add(j, i_new, length)
+                changed = True
+            if changed and len(conns):
+                current, k = conns.best(trees)
+                if current < best:
+                    best, best_k = current, k
+                    self._record_cost(best)
+                    if informed is not None:
+                        informed.set_c_best(best)
+        if best_k < 0:
+            return closest_branch(self.trees[0], np.asarray(query.goals))
+        start_branch = trees[0].branch(conns.start[best_k])[::-1]
+        goal_branch = trees[1].branch(conns.goal[best_k])
+        path = np.vstack([trees[0].q[start_branch], trees[1].q[goal_branch]])
+        return Outcome(path, exact=True, difference=0.0)
+
+    def _sample(self, uniform: UniformSampler, informed: InformedSampler | None, trees: list[Tree],
+                best: float) -> FloatArray | None:
+        """A sample that can improve ``best``: direct PHS sampling for one start and one goal, rejection
+        against ``min |x - start| + min |x - goal| < best`` otherwise. None after too many rejections."""
+        if not math.isfinite(best):
+            return uniform.sample()
+        if informed is not None:
+            return informed.sample()
+        starts = trees[0].q[trees[0].parent[: len(trees[0])] < 0]
+        goals = trees[1].q[trees[1].parent[: len(trees[1])] < 0]
+        for _ in range(_SAMPLING_ATTEMPTS):
+            x = uniform.sample()
+            h = np.min(np.linalg.norm(starts - x, axis=1)) + np.min(np.linalg.norm(goals - x, axis=1))
+            if h < best:
+                return x
+        return None
+
+    def _connect(self, tree: Tree, other: Tree, i_new: int, best: float, k_rrt: float,
+                 r_rrt: float) -> tuple[int, float] | None:
+        """Cheapest collision-free edge from node ``i_new`` of ``tree`` into ``other`` that beats ``best``."""
+        s = self.settings
+        assert isinstance(s, BiRRTstarSettings) and self.checker is not None
+        q_new = tree.q[i_new]
+        nbrs, dist = neighbourhood(other, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
+                                   max_dist=self._range)
+        j_near = other.nearest(q_new)
+        if not np.any(nbrs == j_near):
+            d_near = other.q[j_near] - q_new
+            nbrs = np.append(nbrs, j_near)
+            dist = np.append(dist, math.sqrt(float(d_near @ d_near)))
+        c_new = float(tree.cost[i_new])
+        totals = c_new + dist + other.cost[nbrs]
+        for k in np.argsort(totals, kind="stable").tolist():
+            if float(totals[k]) >= best:
+                break
+            j = int(nbrs[k])
+            if self.checker.check_motion(q_new, other.q[j]):
+                return j, float(dist[k])
+        return None

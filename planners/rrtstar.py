@@ -1,0 +1,214 @@
+"""RRT*: a single tree with choose-parent and rewiring, anytime.
+
+Reference: S. Karaman and E. Frazzoli, "Sampling-based algorithms for optimal motion planning",
+The International Journal of Robotics Research 30(7):846-894, 2011, doi:10.1177/0278364911406761,
+https://arxiv.org/abs/1105.1186. Neighbourhoods follow OMPL's ``RRTstar`` (algorithms.md §3):
+
+* k-nearest: ``k = ceil(k_rrt * ln(n + 1))``, ``k_rrt = rewire_factor * 2^(d+1) * e * (1 + 1/d)``;
+  neighbours farther than ``range`` are ignored.
+* radius: ``r = min(range, r_rrt * (ln(n + 1) / (n + 1))^(1/d))``,
+  ``r_rrt = rewire_factor * (2 (1 + 1/d) * mu / zeta_d)^(1/d)`` with ``mu`` the box measure.
+
+Parents are chosen lazily (candidates sorted by cost, the first collision-free one wins, like OMPL's
+``delay_collision_checking``); every rewired edge is collision-checked and the costs of the rewired node's
+descendants are lowered by the same amount. The best cost never increases.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planners.base import NumpyPlanner, Outcome, Query, closest_branch
+from planners.sampling import UniformSampler, unit_ball_volume
+from planners.settings import PlannerSettings, setting
+from planners.tree import Tree
+
+__all__ = ["GoalSet", "RRTstar", "RRTstarSettings", "choose_parent", "neighbourhood", "rewire", "rewiring_constants"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class RRTstarSettings(PlannerSettings):
+    """Settings of :class:`RRTstar` (plus ``range``, ``max_iterations``, ``seed``)."""
+
+    goal_bias: float = setting(0.05, "probability of sampling a goal state (OMPL default)", low=0.0, high=1.0)
+    rewire_factor: float = setting(1.1, "multiplier of the k_rrt / r_rrt lower bounds (OMPL default)",
+                                   low=0.0, low_open=True, high=100.0)
+    use_k_nearest: bool = setting(
+        False, "k-nearest neighbourhood (OMPL's default) instead of the radius rule; in 7-D k_rrt*ln(n) "
+        "covers the whole tree for n < ~10^4, so the radius rule is the Panda default")
+    cost_threshold: float | None = setting(
+        None, "stop once the best path length [rad] is <= this; None = use the OMPL objective's threshold "
+        "(default 0: never, run the whole budget)", low=0.0)
+
+
+def rewiring_constants(lower: FloatArray, upper: FloatArray, rewire_factor: float) -> tuple[float, float]:
+    """``(k_rrt, r_rrt)`` for the box ``[lower, upper]`` (OMPL ``calculateRewiringLowerBounds``)."""
+    d = lower.shape[0]
+    mu = float(np.prod(upper - lower))
+    k_rrt = rewire_factor * 2.0 ** (d + 1) * math.e * (1.0 + 1.0 / d)
+    r_rrt = rewire_factor * (2.0 * (1.0 + 1.0 / d) * mu / unit_ball_volume(d)) ** (1.0 / d)
+    return k_rrt, r_rrt
+
+
+def neighbourhood(tree: Tree, q: FloatArray, *, use_k: bool, k_rrt: float, r_rrt: float,
+                  max_dist: float) -> tuple[IntArray, FloatArray]:
+    """RRT* near set of ``q`` in ``tree`` (the node is not in the tree yet) and exact distances."""
+    card = len(tree) + 1
+    if use_k:
+        k = math.ceil(k_rrt * math.log(card))
+        idx, dist = tree.k_nearest(q, k)
+        keep = dist <= max_dist
+        return idx[keep], dist[keep]
+    d = q.shape[0]
+    radius = min(max_dist, r_rrt * (math.log(card) / card) ** (1.0 / d))
+    return tree.within(q, radius)
+
+
+def choose_parent(tree: Tree, q: FloatArray, nbrs: IntArray, dist: FloatArray, i_near: int, d_near: float,
+                  check: Any, valid_cache: dict[int, bool]) -> tuple[int, float]:
+    """Lowest-cost collision-free parent among ``nbrs`` (``i_near`` is known to connect). Candidates are
+    checked in ascending cost order and only while cheaper than going through ``i_near``."""
+    best_i, best_c = i_near, float(tree.cost[i_near]) + d_near
+    if nbrs.size == 0:
+        return best_i, best_c
+    costs = tree.cost[nbrs] + dist
+    for k in np.argsort(costs, kind="stable").tolist():
+        c = float(costs[k])
+        if c >= best_c:
+            break
+        j = int(nbrs[k])
+        if j == i_near:
+            continue
+        ok = check(tree.q[j], q)
+        valid_cache[j] = ok
+        if ok:
+            return j, c
+    return best_i, best_c
+
+
+def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any,
+           valid_cache: dict[int, bool]) -> int:
+    """Re-parent neighbours through ``i_new`` where that is cheaper and the edge is collision-free.
+    Returns the number of rewired neighbours."""
+    if nbrs.size == 0:
+        return 0
+    c_new = float(tree.cost[i_new])
+    q_new = tree.q[i_new]
+    parent = int(tree.parent[i_new])
+    improving = np.flatnonzero(c_new + dist < tree.cost[nbrs] - 1e-12)
+    rewired = 0
+    for k in improving.tolist():
+        j = int(nbrs[k])
+        new_cost = c_new + float(dist[k])
+        if j == parent or new_cost >= float(tree.cost[j]) - 1e-12:  # may have dropped by an earlier rewire
+            continue
+        ok = valid_cache.get(j)
+        if ok is None:
+            ok = check(q_new, tree.q[j])
+        if ok:
+            tree.reparent(j, i_new, new_cost)
+            rewired += 1
+    return rewired
+
+
+class GoalSet:
+    """Goal configurations of a single-tree search; a goal is *open* until a tree node reaches it."""
+
+    def __init__(self, goals: list[FloatArray]) -> None:
+        self.q: FloatArray = np.asarray(goals, dtype=np.float64).reshape(len(goals), -1)
+        self.open = np.ones(len(goals), dtype=bool)
+        self.n_open = len(goals)
+
+    def add(self, q: FloatArray) -> None:
+        self.q = np.vstack([self.q, q[None, :]])
+        self.open = np.append(self.open, True)
+        self.n_open += 1
+
+    def sample_open(self, rng: np.random.Generator) -> FloatArray:
+        idx = np.flatnonzero(self.open)
+        row: FloatArray = self.q[idx[int(rng.integers(idx.size))] if idx.size > 1 else idx[0]]
+        return row
+
+    def claim(self, q: FloatArray, tol: float) -> bool:
+        """Mark and report the open goal within ``tol`` of ``q``, if any."""
+        diff = self.q - q
+        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        dist[~self.open] = math.inf
+        k = int(np.argmin(dist))
+        if dist[k] > tol:
+            return False
+        self.open[k] = False
+        self.n_open -= 1
+        return True
+
+
+class RRTstar(NumpyPlanner):
+    """RRT*, Karaman & Frazzoli, IJRR 2011, doi:10.1177/0278364911406761. Anytime: keeps improving until
+    the termination condition, the iteration budget, or ``cost_threshold`` is met."""
+
+    NAME: ClassVar[str] = "rrtstar"
+    Settings: ClassVar[type[PlannerSettings]] = RRTstarSettings
+
+    def _search(self, query: Query, pdef: Any) -> Outcome:
+        s = self.settings
+        assert isinstance(s, RRTstarSettings) and self.checker is not None
+        checker = self.checker
+        check = checker.check_motion
+        tree = Tree(self._dof, track_children=True)
+        for q in query.starts:
+            tree.add(q, -1)
+        self.trees = [tree]
+        k_rrt, r_rrt = rewiring_constants(checker.lower, checker.upper, s.rewire_factor)
+        uniform = UniformSampler(checker.lower, checker.upper, self._rng)
+        rng = self._rng
+        target_cost = self._cost_target(pdef)
+        goals = GoalSet(query.goals)
+        goal_nodes: list[int] = []
+        best = math.inf
+        tol = max(query.goal_threshold, 1e-9)
+        rng_max = self._range
+        budget = self._budget()
+        ptc = query.ptc
+        while self._iterations < budget and not ptc() and best > target_cost:
+            self._iterations += 1
+            for q in query.more_goals(len(tree)):
+                goals.add(q)
+            x = goals.sample_open(rng) if goals.n_open and rng.random() < s.goal_bias else None
+            if x is None:
+                x = uniform.sample()
+            i_near = tree.nearest(x)
+            q_near = tree.q[i_near]
+            delta = x - q_near
+            d = math.sqrt(float(delta @ delta))
+            if d <= 1e-12:
+                continue
+            q_new = q_near + delta * (rng_max / d) if d > rng_max else x.copy()
+            if not check(q_near, q_new):
+                continue
+            nbrs, dist = neighbourhood(tree, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
+                                       max_dist=rng_max)
+            cache: dict[int, bool] = {i_near: True}
+            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache)
+            i_new = tree.add(q_new, parent, cost)
+            changed = rewire(tree, i_new, nbrs, dist, check, cache) > 0
+            if goals.n_open and goals.claim(q_new, tol):
+                goal_nodes.append(i_new)
+                changed = True
+            if goal_nodes and changed:
+                current = float(tree.cost[goal_nodes].min())
+                if current < best:
+                    best = current
+                    self._record_cost(best)
+        self.goal_nodes = [(0, i) for i in goal_nodes]
+        if goal_nodes:
+            i_best = goal_nodes[int(np.argmin(tree.cost[goal_nodes]))]
+            return Outcome(tree.q[tree.branch(i_best)[::-1]].copy(), exact=True, difference=0.0)
+        return closest_branch(tree, goals.q)
