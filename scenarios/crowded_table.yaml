@@ -16,8 +16,8 @@ table:
 
 bins:
   - name: bin1
-    size_m: [0.34, 0.34, 0.14]
-    pose: {position_m: [0.05, -0.5, 0.6]}
+    size_m: [0.4, 0.4, 0.2]
+    pose: {position_m: [0.0, -0.48, 0.6]}
 
 objects:
   - name: block_a
@@ -44,14 +44,14 @@ objects:
     mass_kg: 0.2
     after: [can, block_b]
   - name: mug
-    shape: {kind: urdf, path: objects/mug.urdf, scale: 0.7, size_m: [0.117, 0.117, 0.072]}
+    shape: {kind: urdf, path: objects/mug.urdf, scale: 0.7, size_m: [0.064, 0.092, 0.076]}
     pose: {position_m: [0.3, 0.35, 0.6]}
     mass_kg: 0.15
     after: [tray1, tray2]
 
 tools:
   sponge:
-    pose: {position_m: [0.25, -0.3, 0.6]}
+    pose: {position_m: [0.32, -0.32, 0.6]}
 
 goals:
   in_bin: {block_a: bin1, block_b: bin1, can: bin1, tray1: bin1, tray2: bin1, mug: bin1}

@@ -29,7 +29,7 @@ objects:
     pose: {position_m: [0.62, 0.0, 0.6]}
     mass_kg: 0.2
   - name: mug
-    shape: {kind: urdf, path: objects/mug.urdf, scale: 0.7, size_m: [0.117, 0.117, 0.072]}
+    shape: {kind: urdf, path: objects/mug.urdf, scale: 0.7, size_m: [0.064, 0.092, 0.076]}
     pose: {position_m: [0.4, 0.22, 0.6]}
     mass_kg: 0.15
 

@@ -12,9 +12,7 @@ from tamp_cli.console import cli_errors, print_json, stdout
 
 def pddl_command(
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
-    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for domain.pddl and problem.pddl.")] = Path(
-        "."
-    ),
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder for domain.pddl and problem.pddl.")] = Path("."),
     as_json: Annotated[bool, typer.Option("--json", help="Print the written paths as JSON.")] = False,
 ) -> None:
     """Write domain.pddl and problem.pddl for SCENARIO into --out."""

@@ -1,42 +1,143 @@
-"""``tamp plan``: plan a scenario (task plan now; the motion layer extends this command)."""
+"""``tamp plan``: plan a scenario's task, turn it into motion, execute it under physics, verify the goals."""
 
 from __future__ import annotations
 
+import datetime as dt
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
-from tamp_cli.console import cli_errors, print_json, stdout
+from tamp_cli.console import abort, cli_errors, print_json, stdout
+from tamp_cli.errors import EXIT_NO_PLAN, InputError
+
+
+def parse_params(pairs: list[str] | None) -> dict[str, str]:
+    """``["range=0.3", "goal_bias=0.1"]`` -> ``{"range": "0.3", ...}``; a malformed pair is bad input."""
+    params: dict[str, str] = {}
+    for pair in pairs or []:
+        name, sep, value = pair.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise InputError(f"--param {pair!r}: expected NAME=VALUE, e.g. --param range=0.3")
+        params[name.strip()] = value.strip()
+    return params
+
+
+def default_out_dir(scenario_name: str) -> Path:
+    """``runs/<scenario>-<YYYYmmdd-HHMMSS>``."""
+    return Path("runs") / f"{scenario_name}-{dt.datetime.now().strftime('%Y%m%d-%H%M%S')}"
 
 
 def plan_command(
     scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
-    task_only: Annotated[
-        bool, typer.Option("--task-only", help="Stop after the task plan (no motion).")
-    ] = False,
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")
-    ] = False,
+    planner: Annotated[
+        str | None,
+        typer.Option("--planner", "-p", help="Motion planner (see `tamp planners`); default: the scenario's."),
+    ] = None,
+    time_limit: Annotated[
+        float | None, typer.Option("--time-limit", min=0.001, help="Seconds per motion query; default: the scenario's.")
+    ] = None,
+    seed: Annotated[int | None, typer.Option("--seed", min=0, help="Seed of every random generator.")] = None,
+    param: Annotated[list[str] | None, typer.Option("--param", help="Planner setting NAME=VALUE (repeatable).")] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Output folder; default runs/<scenario>-<timestamp>/.")
+    ] = None,
+    record: Annotated[bool, typer.Option("--record", help="Also write execution.gif.")] = False,
+    max_replans: Annotated[
+        int, typer.Option("--max-replans", min=0, help="Task replans allowed after geometric failures.")
+    ] = 5,
+    task_only: Annotated[bool, typer.Option("--task-only", help="Stop after the task plan (no motion).")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON instead of text.")] = False,
 ) -> None:
-    """Plan SCENARIO: build its PDDL task with Unified Planning and solve it with Fast Downward."""
+    """Plan and run SCENARIO: task plan (Fast Downward), motions (OMPL), physics (PyBullet), verified goals."""
     with cli_errors():
         from tamp_cli.scenario import load_scenario
-        from tamp_cli.task import solve_task
 
         loaded = load_scenario(scenario)
-        plan = solve_task(loaded)
-        if as_json:
-            print_json(
-                {
-                    "scenario": loaded.name,
-                    "planner": plan.planner,
-                    "plan": plan.as_strings(),
-                    "task_time_s": plan.time_s,
-                }
-            )
+        if task_only:
+            _task_only(loaded, as_json)
             return
-        out = stdout()
-        out.print(f"task plan for {loaded.name!r} ({len(plan)} steps, {plan.planner}):")
-        for i, action in enumerate(plan.actions, start=1):
-            out.print(f"  {i:>2}. {action}")
+        from planners import planner_names
+        from tamp_cli.errors import UnknownNameError, did_you_mean
+        from tamp_cli.run.options import RunOptions
+        from tamp_cli.run.pipeline import run_scenario
+
+        options = RunOptions.resolve(
+            loaded, planner=planner, time_limit_s=time_limit, seed=seed, params=parse_params(param),
+            max_replans=max_replans, out_dir=out or default_out_dir(loaded.name), record=record,
+        )  # fmt: skip
+        if options.planner not in planner_names():
+            raise UnknownNameError(
+                f"unknown planner {options.planner!r}; {did_you_mean(options.planner, planner_names())}"
+            )
+        view = _TerminalView(enabled=not as_json)
+        report = run_scenario(loaded, options, scenario_file=str(scenario), on_event=view.on_event)
+        if as_json:
+            print_json(report.as_dict())
+        else:
+            view.summary(report)
+        if report.status != "success":
+            raise abort(report.message, EXIT_NO_PLAN)
+
+
+class _TerminalView:
+    """Live text output: the plan, one line per action, replans, goals."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.out = stdout()
+
+    def on_event(self, kind: str, data: Any) -> None:
+        if not self.enabled:
+            return
+        if kind == "plan":
+            plan = data["plan"]
+            title = "task plan" if data["attempt"] == 0 else f"new task plan (attempt {data['attempt'] + 1})"
+            self.out.print(f"{title}: {len(plan)} steps, {plan.planner}, {plan.time_s:.2f} s")
+            for i, action in enumerate(plan.actions, start=1):
+                self.out.print(f"  {i:>2}. {action}")
+        elif kind == "action":
+            a = data
+            if a.status == "symbolic":
+                self.out.print(f"  [{a.index + 1:>2}] {a.action:<34} symbolic")
+                return
+            line = (
+                f"  [{a.index + 1:>2}] {a.action:<34} {a.planner:<14} {a.planning_time_s:6.2f} s "
+                f"{a.path_length_rad:6.2f} rad {a.collision_checks:>7} checks  {a.status}"
+            )
+            if a.unplanned_contacts:
+                line += f"  ({a.unplanned_contacts} unplanned contacts)"
+            self.out.print(line)
+            if a.message and a.status != "ok":
+                self.out.print(f"       {a.message}")
+        elif kind == "replan":
+            added = f"; added {', '.join(data['added'])}" if data["added"] else ""
+            self.out.print(f"replanning: {data['reason']}{added}")
+        elif kind == "goal":
+            mark = "verified" if data.passed else "NOT verified"
+            self.out.print(f"  goal {data.goal:<24} {mark}: {data.message}")
+
+    def summary(self, report: Any) -> None:
+        t = report.times_s
+        self.out.print(
+            f"{report.status}: {report.message} (task {t['task']:.1f} s, motion {t['motion']:.1f} s, "
+            f"execution {t['execution']:.1f} s; {len(report.contacts)} unplanned contacts; "
+            f"{report.replans} replans)"
+        )
+        if "report" in report.outputs:
+            self.out.print(f"outputs: {Path(report.outputs['report']).parent}")
+
+
+def _task_only(loaded: Any, as_json: bool) -> None:
+    from tamp_cli.task import solve_task
+
+    plan = solve_task(loaded)
+    if as_json:
+        print_json(
+            {"scenario": loaded.name, "planner": plan.planner, "plan": plan.as_strings(), "task_time_s": plan.time_s}
+        )
+        return
+    out = stdout()
+    out.print(f"task plan for {loaded.name!r} ({len(plan)} steps, {plan.planner}):")
+    for i, action in enumerate(plan.actions, start=1):
+        out.print(f"  {i:>2}. {action}")

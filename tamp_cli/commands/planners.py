@@ -10,9 +10,7 @@ from tamp_cli.console import cli_errors, print_json, stdout
 
 
 def planners_command(
-    as_json: Annotated[
-        bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")
-    ] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")] = False,
 ) -> None:
     """List the motion planners that --planner accepts."""
     with cli_errors():

@@ -34,9 +34,13 @@ LIFT_HEIGHT_M = 0.15
 #: The released object's bottom is this far above the bin's rim [m].
 RELEASE_CLEARANCE_M = 0.03
 #: The sponge is pressed this far into the table while wiping [m], so physics registers contact.
-WIPE_PRESS_M = 0.002
+WIPE_PRESS_M = 0.001
 WIPE_HOVER_M = 0.05
+#: The strokes overshoot the wipe area by this much on every side, where the table allows [m].
+WIPE_MARGIN_M = 0.01
 OPEN_M = 0.04
+#: Distance from the shoulder (joint 2) to the grasp point that the Panda can reach [m] (datasheet 0.855).
+PANDA_REACH_M = 0.855
 
 
 @dataclass
@@ -60,6 +64,8 @@ class ActionPlanner:
         self.scenario = scenario
         self.sizes: dict[str, tuple[float, float, float]] = {o.name: shape_size(o.shape) for o in scenario.objects}
         self.kinds: dict[str, str] = {o.name: o.shape.kind for o in scenario.objects}
+        #: Releases per object that did not end in the bin (set by the run loop), to vary the next one.
+        self.missed_releases: dict[str, int] = {}
         sponge = scenario.tools.sponge
         self.sizes[sponge.name] = sponge.size_m
         self.kinds[sponge.name] = "box"
@@ -90,6 +96,9 @@ class ActionPlanner:
             w.set_joints(q0)
             w.set_object_pose(obj, *rest_pose)
 
+        # Solve every candidate's grasp IK first and try the ones furthest from the joint limits first:
+        # a wrist at its limit cannot follow the straight lines that come next (approach, lift, strokes).
+        solved: list[tuple[float, Grasp, FloatArray]] = []
         for grasp in grasps[: ctx.settings.max_candidates]:
             with ctx.checker.allow_contacts_with(obj):
                 ik = ctx.ik(grasp.position_m, grasp.quat_xyzw, q0)
@@ -97,8 +106,11 @@ class ActionPlanner:
                 tried[f"grasp IK {ik.status.value}"] += 1
                 self._count_blocker(blockers, ik.colliding_pair, obj)
                 continue
+            solved.append((-self._limit_margin(ik.q), grasp, ik.q))
+        solved.sort(key=lambda item: item[0])
+        for _, grasp, q_ik in solved:
             above = (grasp.position_m[0], grasp.position_m[1], grasp.position_m[2] + APPROACH_HEIGHT_M)
-            pre = ctx.ik(above, grasp.quat_xyzw, ik.q)
+            pre = ctx.ik(above, grasp.quat_xyzw, q_ik)
             if pre.status is not IKStatus.OK or pre.q is None:
                 tried[f"pre-grasp IK {pre.status.value}"] += 1
                 self._count_blocker(blockers, pre.colliding_pair, obj)
@@ -142,11 +154,13 @@ class ActionPlanner:
                 ]
             )
         summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())
+        reach = math.dist(self._shoulder(), grasps[0].position_m)
         return ActionMotion(
             failure=MotionFailure(
                 FailureKind.UNREACHABLE,
                 f"{action}: {obj!r} is unreachable: no collision-free grasp among "
-                f"{min(len(grasps), ctx.settings.max_candidates)} tried ({summary})",
+                f"{min(len(grasps), ctx.settings.max_candidates)} tried ({summary}); it is {reach:.2f} m from "
+                f"the shoulder, the Panda reaches about {PANDA_REACH_M:.2f} m",
                 [b for b, _ in blockers.most_common()],
             )
         )
@@ -240,7 +254,10 @@ class ActionPlanner:
         yaw = _yaw(sp_quat)
         c, s = abs(math.cos(yaw)), abs(math.sin(yaw))
         footprint = (c * size[0] + s * size[1], s * size[0] + c * size[1])
-        corners = boustrophedon((center[0], center[1]), (extent[0], extent[1]), footprint)
+        # Overshoot the area's edges a little: the sponge may sit a few millimetres off its planned place in
+        # the real grasp, and the edge cells must still be covered. The overshoot stays on the table top.
+        margin = min(WIPE_MARGIN_M, *self._room_around(center, extent))
+        corners = boustrophedon((center[0], center[1]), (extent[0] + 2 * margin, extent[1] + 2 * margin), footprint)
         frame_above_bottom = sp_pos[2] - pybullet.getAABB(w.body_id(sponge), physicsClientId=w.client)[0][2]
         contact_z = top_z - WIPE_PRESS_M + frame_above_bottom
 
@@ -377,24 +394,82 @@ class ActionPlanner:
     def _release_poses(
         self, obj: str, bin_name: str, obj_quat: Quat, bottom_below_frame: float
     ) -> list[tuple[Vec3, Quat]]:
+        """Release poses of ``obj``'s frame above ``bin_name``, lowest landing spot first.
+
+        Candidate spots form a 3 x 3 grid over the part of the bin's floor the object fits on. For each,
+        rays sample what already lies in the bin under the object's footprint; the object is dropped
+        where the pile is lowest (corners before the centre on a tie, to leave room for the next ones),
+        from just above the rim or the pile, whichever is higher.
+        """
+        w = self.world
         spec = next(b for b in self.scenario.bins if b.name == bin_name)
         bx, by, bz = spec.pose.position_m
+        yaw = _yaw(spec.pose.quat_xyzw)
+        c, s = math.cos(yaw), math.sin(yaw)
         rim = bz + spec.size_m[2]
-        z = rim + RELEASE_CLEARANCE_M + bottom_below_frame
+        floor = bz + spec.wall_thickness_m
         inner = (spec.size_m[0] / 2 - spec.wall_thickness_m, spec.size_m[1] / 2 - spec.wall_thickness_m)
-        size = self.sizes[obj]
-        slack = (max(0.0, inner[0] - size[0] / 2 - 0.01), max(0.0, inner[1] - size[1] / 2 - 0.01))
-        offsets = [(0.0, 0.0), (0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)]
+        lo, hi = pybullet.getAABB(w.body_id(obj), physicsClientId=w.client)
+        half = (0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]))  # footprint of the held object, world axes
+        slack = (max(0.0, inner[0] - half[0] - 0.01), max(0.0, inner[1] - half[1] - 0.01))
+        spots: list[tuple[float, float, float, float]] = []
+        for fx in (-1.0, 0.0, 1.0):
+            for fy in (-1.0, 0.0, 1.0):
+                lx, ly = fx * slack[0], fy * slack[1]
+                x, y = bx + c * lx - s * ly, by + s * lx + c * ly
+                pile = self._pile_height(obj, (x, y), half, rim, floor)
+                spots.append((round(pile, 2), -math.hypot(lx, ly), x, y))
+        spots.sort()
+        # After a release that did not end in the bin, start from the next spot.
+        shift = self.missed_releases.get(obj, 0) % len(spots)
+        spots = spots[shift:] + spots[:shift]
         poses: list[tuple[Vec3, Quat]] = []
-        for fx, fy in offsets:
-            poses.append(((bx + fx * slack[0], by + fy * slack[1], z), obj_quat))
+        for pile, _, x, y in spots:
+            z = max(rim, pile) + RELEASE_CLEARANCE_M + bottom_below_frame
+            poses.append(((x, y, z), obj_quat))
         return poses[: self.ctx.settings.max_candidates]
+
+    def _pile_height(
+        self, obj: str, xy: tuple[float, float], half: tuple[float, float], rim: float, floor: float
+    ) -> float:
+        """Highest point of what lies in the bin under a footprint centred at ``xy`` [m] (the floor if empty)."""
+        w = self.world
+        held = w.body_id(obj)
+        starts, ends = [], []
+        for u in (-0.9, -0.45, 0.0, 0.45, 0.9):
+            for v in (-0.9, -0.45, 0.0, 0.45, 0.9):
+                px, py = xy[0] + u * half[0], xy[1] + v * half[1]
+                starts.append((px, py, rim + 0.3))
+                ends.append((px, py, floor))
+        top = floor
+        for hit in pybullet.rayTestBatch(starts, ends, physicsClientId=w.client):
+            if hit[0] not in (-1, held) and w.name_of(hit[0]) in w.movable:
+                top = max(top, float(hit[3][2]))
+        return top
 
     def _drop_into(self, obj: str, bin_name: str, pos: Vec3, quat: Quat, bottom_below_frame: float) -> None:
         """Estimate where the released object comes to rest (synced from physics after execution)."""
         spec = next(b for b in self.scenario.bins if b.name == bin_name)
         floor = spec.pose.position_m[2] + spec.wall_thickness_m
         self.world.set_object_pose(obj, (pos[0], pos[1], floor + bottom_below_frame + 0.001), quat)
+
+    def _limit_margin(self, q: FloatArray) -> float:
+        """Smallest distance of any joint to its nearer bound, as a fraction of that joint's range."""
+        lo, hi = self.ctx.checker.lower, self.ctx.checker.upper
+        return float(np.min(np.minimum(q - lo, hi - q) / (hi - lo)))
+
+    def _shoulder(self) -> Vec3:
+        """World position of joint 2 (the shoulder), from which reach is measured [m]."""
+        pos, _ = self.world.link_pose(self.world.link_index["panda_link2"])
+        return pos
+
+    def _room_around(self, center: tuple[float, float], extent: tuple[float, float]) -> tuple[float, float]:
+        """Free table top beyond the wipe area's x and y edges [m] (the smaller side each)."""
+        t = self.scenario.table
+        tx, ty = t.pose.position_m[0], t.pose.position_m[1]
+        room_x = t.size_m[0] / 2 - abs(center[0] - tx) - extent[0] / 2
+        room_y = t.size_m[1] / 2 - abs(center[1] - ty) - extent[1] / 2
+        return max(0.0, room_x), max(0.0, room_y)
 
     def _support_below(self, obj: str) -> str | None:
         w = self.world

@@ -183,8 +183,12 @@ class MotionContext:
         """The independent, finer re-check of a path (a different code path from the planner's checker)."""
         from tamp_cli.world.validate import validate_path
 
-        check = validate_path(self.world, path, resolution=RECHECK_RESOLUTION_RAD)
-        return bool(check.ok), str(getattr(check, "message", "") or "")
+        q = self.world.joints()
+        try:
+            check = validate_path(self.world, path, resolution=RECHECK_RESOLUTION_RAD)
+        finally:
+            self.world.set_joints(q)
+        return bool(check.ok), check.reason
 
     def describe(self, q: FloatArray) -> str:
         """``link vs body`` for the first colliding pair at ``q``."""

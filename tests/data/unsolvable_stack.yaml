@@ -31,7 +31,7 @@ objects:
     mass_kg: 0.2
     after: [tray1]
   - name: mug
-    shape: {kind: urdf, path: objects/mug.urdf, scale: 0.7, size_m: [0.117, 0.117, 0.072]}
+    shape: {kind: urdf, path: objects/mug.urdf, scale: 0.7, size_m: [0.064, 0.092, 0.076]}
     pose: {position_m: [0.55, 0.07, 0.64]}
     mass_kg: 0.15
     after: [tray2]

@@ -1,0 +1,231 @@
+"""``tamp bench``: benchmark motion planners and print a table shaped like the source paper's Table I."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from tamp_cli.console import cli_errors, print_json, stderr, stdout
+from tamp_cli.errors import EXIT_INTERRUPTED, InputError
+
+if TYPE_CHECKING:
+    from tamp_cli.bench import BenchResult
+
+_SUITE_TRIALS = {"table": 100, "mbm": 1}
+_SUITE_MAX_ITER = {"table": 1000, "mbm": None}
+
+
+def _distances(text: str | None) -> tuple[float, ...] | None:
+    if text is None:
+        return None
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise InputError(f"--distances {text!r}: expected a comma-separated list of numbers [rad]") from None
+    if not values:
+        raise InputError("--distances: give at least one distance")
+    return values
+
+
+def bench_command(
+    path: Annotated[
+        Path | None,
+        typer.Argument(
+            help="--suite mbm: a MotionBenchMaker set folder or a folder of sets (default ../shared/benchmarks/mbm).",
+            show_default=False,
+        ),
+    ] = None,
+    suite: Annotated[str, typer.Option("--suite", help="table (fixed start-goal distances) or mbm.")] = "table",
+    planner: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--planner",
+            "-p",
+            help="Planner to compare (repeatable; 'all' = the whole registry). Default: birrt, "
+            "rrtstar, birrtstar, psbirrt. ompl.RRTConnect always runs as the reference.",
+        ),
+    ] = None,
+    ablate: Annotated[
+        bool, typer.Option("--ablate", help="Also run each tamp planner with each of its mechanisms switched off.")
+    ] = False,
+    param: Annotated[
+        list[str] | None,
+        typer.Option("--param", help="Planner parameter PLANNER:NAME=VALUE (repeatable), e.g. rrtstar:range=0.5."),
+    ] = None,
+    scenario: Annotated[
+        Path | None,
+        typer.Option("--scenario", help="Scene of the table suite (default scenarios/table_cleaning.yaml)."),
+    ] = None,
+    distances: Annotated[
+        str | None,
+        typer.Option(
+            "--distances",
+            help="Comma-separated start-goal distances [rad] (default: the paper's 3.13-3.35 plus 4, 5, 6).",
+        ),
+    ] = None,
+    trials: Annotated[
+        int | None,
+        typer.Option("--trials", help="Pairs per distance (table, default 100) or runs per problem (mbm, default 1)."),
+    ] = None,
+    problems: Annotated[int | None, typer.Option("--problems", help="mbm: the first N problems of each set.")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Benchmark seed: the same seed gives the same pairs.")] = 0,
+    max_iter: Annotated[
+        int | None,
+        typer.Option(
+            "--max-iter",
+            help="Iteration budget of tamp planners (table default 1000, the paper's; mbm default none; 0 = none).",
+        ),
+    ] = None,
+    time_limit: Annotated[float, typer.Option("--time-limit", help="Time limit per run [s].")] = 5.0,
+    workers: Annotated[int, typer.Option("--workers", help="Local worker processes.")] = 1,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address (needs the extra tamp[distributed]).")
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Output folder (default bench-out/<suite>-<timestamp>).")
+    ] = None,
+    simplify: Annotated[str, typer.Option("--simplify", help="Path simplification: light or max.")] = "light",
+    check_simplified: Annotated[
+        bool, typer.Option("--check-simplified", help="Also re-check simplified paths independently.")
+    ] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print summary.json instead of tables.")] = False,
+) -> None:
+    """Benchmark planners: Table I of the source paper (path length, successful paths) and more.
+
+    Exit codes: 0 done, 2 bad input, 3 output folder not writable, 130 interrupted (outputs written).
+    """
+    with cli_errors():
+        from tamp_cli.bench import BenchConfig, Budget, default_out_dir, run_bench
+
+        if suite not in _SUITE_TRIALS:
+            raise InputError(f"--suite {suite!r}: valid: mbm, table")
+        if path is not None and suite != "mbm":
+            raise InputError(f"{path}: a PATH argument is only used with --suite mbm (use --scenario FILE)")
+        iterations = _SUITE_MAX_ITER[suite] if max_iter is None else (max_iter or None)
+        config_kwargs: dict[str, Any] = {}
+        parsed = _distances(distances)
+        if parsed is not None:
+            config_kwargs["distances"] = parsed
+        config = BenchConfig(
+            suite="mbm" if suite == "mbm" else "table",
+            planners=tuple(planner or ()),
+            params=tuple(param or ()),
+            ablate=ablate,
+            scenario=scenario,
+            mbm_path=path,
+            trials=trials or _SUITE_TRIALS[suite],
+            max_problems=problems,
+            seed=seed,
+            budget=Budget(time_limit, iterations),
+            workers=workers,
+            scheduler=scheduler,
+            out=out or default_out_dir(suite),
+            check_simplified=check_simplified,
+            simplify=simplify,
+            **config_kwargs,
+        )
+        result = _run_with_progress(run_bench, config)
+        if as_json:
+            print_json(result.summary)
+        else:
+            _render(result)
+        for warning in result.written.warnings:
+            stderr().print(f"warning: {warning}")
+        if result.interrupted:
+            stderr().print(
+                f"interrupted: {len(result.records)} of {result.total_runs} runs finished; "
+                f"outputs written to {result.out}"
+            )
+            raise typer.Exit(EXIT_INTERRUPTED)
+
+
+def _run_with_progress(run_bench: Any, config: Any) -> BenchResult:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from tamp_cli.bench import BenchHooks
+
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=stderr(),
+        transient=True,
+    ) as progress:
+        task = progress.add_task("preparing", total=None)
+
+        def on_start(total: int, experiments: int) -> None:
+            progress.update(task, total=total, description=f"bench ({experiments} experiments)")
+
+        def on_record(record: Any) -> None:
+            progress.update(task, advance=1, description=f"{record.problem} {record.planner}")
+
+        result: BenchResult = run_bench(config, BenchHooks(on_start, on_record))
+        return result
+
+
+def _fmt(value: Any, spec: str, scale: float = 1.0) -> str:
+    return "-" if value is None else format(value * scale, spec)
+
+
+def _render(result: BenchResult) -> None:
+    from rich.markup import escape
+    from rich.table import Table
+
+    console = stdout()
+    console.width = max(console.width, 40 + 24 * len(result.planners), 130)
+    summary = result.summary
+    planners = result.planners
+    groups = summary["groups"]
+    cells = summary["results"]
+    first = "distance" if summary["suite"] == "table" else "set"
+    table = Table(title=escape(f"Table I: mean raw path length [rad] and successful paths (seed {summary['seed']})"))
+    table.add_column(first)
+    for p in planners:
+        table.add_column(f"{p}\navg path", justify="right")
+        table.add_column("succ", justify="right")
+    for g in groups:
+        row = [g]
+        for p in planners:
+            c = cells[g][p]
+            row += [_fmt(c["mean_path_length"], ".3f"), f"{c['solved']}/{c['runs']}"]
+        table.add_row(*row)
+    console.print(table)
+    detail = Table(title="Effort per run (times over all runs; x = ratio to ompl.RRTConnect)")
+    for name in (
+        first,
+        "planner",
+        "med time ms",
+        "x",
+        "mean time ms",
+        "med checks",
+        "x",
+        "med iter",
+        "simpl. len",
+        "invalid",
+    ):
+        detail.add_column(name, justify="left" if name in (first, "planner") else "right", no_wrap=True)
+    for g in [*groups, "all"]:
+        for p in planners:
+            c = cells[g][p]
+            detail.add_row(
+                g,
+                p,
+                _fmt(c["median_time_s"], ".1f", 1e3),
+                _fmt(c["median_time_ratio"], ".2f"),
+                _fmt(c["mean_time_s"], ".1f", 1e3),
+                _fmt(c["median_collision_checks"], ".0f"),
+                _fmt(c["median_collision_checks_ratio"], ".2f"),
+                _fmt(c["median_iterations"], ".0f"),
+                _fmt(c["mean_simplified_length"], ".3f"),
+                str(c["invalid_paths"]),
+            )
+    console.print(detail)
+    db = result.written.database
+    console.print(
+        f"outputs: {result.out} ({len(result.written.logs)} OMPL logs"
+        + (f", {db.name} with {result.written.database_runs} runs" if db else "")
+        + ")"
+    )

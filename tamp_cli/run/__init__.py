@@ -1,0 +1,1 @@
+"""A full run: task plan -> per-action motion -> physics execution -> monitoring/replanning -> verification."""

@@ -1,0 +1,57 @@
+"""Options of a run, resolved from the scenario's ``planning:`` section and the CLI."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tamp_cli.scenario.model import Scenario
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """How ``tamp plan`` runs a scenario.
+
+    Attributes:
+        planner: motion planner registry name.
+        time_limit_s: budget per joint-space motion query [s].
+        seed: seed of every random generator.
+        params: planner settings (``--param NAME=VALUE``).
+        max_replans: how many times a geometric failure or a divergence may send the run back to the task
+            planner before it gives up.
+        out_dir: where report.json and the other outputs go.
+        record: also write an animation of the execution.
+        render: write final.png.
+    """
+
+    planner: str
+    time_limit_s: float
+    seed: int
+    params: dict[str, Any] = field(default_factory=dict)
+    max_replans: int = 5
+    out_dir: Path | None = None
+    record: bool = False
+    render: bool = True
+
+    @classmethod
+    def resolve(
+        cls,
+        scenario: Scenario,
+        *,
+        planner: str | None = None,
+        time_limit_s: float | None = None,
+        seed: int | None = None,
+        params: dict[str, Any] | None = None,
+        **rest: Any,
+    ) -> RunOptions:
+        """Scenario settings, overridden by every option that is not None; ``params`` are merged."""
+        p = scenario.planning
+        merged = dict(p.params) | dict(params or {})
+        return cls(
+            planner=planner if planner is not None else p.planner,
+            time_limit_s=time_limit_s if time_limit_s is not None else p.time_limit_s,
+            seed=seed if seed is not None else p.seed,
+            params=merged,
+            **{k: v for k, v in rest.items() if v is not None},
+        )

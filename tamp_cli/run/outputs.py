@@ -1,0 +1,62 @@
+"""The files a run leaves in its output folder, each written atomically.
+
+report.json is written last and always (even when the run failed, and even when another output could not
+be produced), so a failed run still says what was done.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from tamp_cli.atomic import ensure_dir
+from tamp_cli.errors import TampError
+from tamp_cli.motion.trajectory import Segment
+from tamp_cli.run.options import RunOptions
+from tamp_cli.run.report import RunReport, write_report, write_trajectory
+from tamp_cli.scenario.model import Scenario
+
+if TYPE_CHECKING:
+    from tamp_cli.execution.coverage import CoverageGrid
+    from tamp_cli.execution.render import Recorder
+    from tamp_cli.world.world import World
+
+log = logging.getLogger(__name__)
+
+
+def write_outputs(
+    scenario: Scenario,
+    options: RunOptions,
+    report: RunReport,
+    executed: list[Segment],
+    world: World,
+    *,
+    recorder: Recorder | None = None,
+    coverage: CoverageGrid | None = None,
+) -> None:
+    """Write every output of the run into ``options.out_dir`` (nothing when it is None)."""
+    if options.out_dir is None:
+        return
+    out = ensure_dir(options.out_dir)
+    produced: dict[str, Path] = {}
+    try:
+        from tamp_cli.task import build_problem, write_pddl
+
+        produced["domain"], produced["problem"] = write_pddl(build_problem(scenario), out)
+        produced["trajectory"] = write_trajectory(out / "trajectory.json", scenario.name, executed)
+        if options.render and not world.closed:
+            from tamp_cli.execution.render import render_png
+
+            produced["final_png"] = render_png(world, out / "final.png")
+        if coverage is not None and scenario.goals.clean is not None:
+            produced["coverage_png"] = coverage.write_png(out / "coverage.png")
+        if recorder is not None and recorder.frames:
+            produced["recording"] = recorder.write(out / "execution.gif")
+    except TampError as exc:
+        log.warning("an output could not be written: %s", exc)
+        report.outputs["error"] = exc.message
+    finally:
+        report.outputs.update({k: str(v) for k, v in produced.items()})
+        report.outputs["report"] = str(out / "report.json")
+        write_report(out / "report.json", report)

@@ -1,0 +1,122 @@
+"""The record of a run (report.json, trajectory.json) and the library versions it ran with."""
+
+from __future__ import annotations
+
+import platform
+import sys
+from dataclasses import asdict, dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from tamp_cli import __version__
+from tamp_cli.atomic import write_json
+from tamp_cli.motion.trajectory import Segment
+
+REPORT_SCHEMA = 1
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python, tamp and the libraries that decide the results."""
+    out = {"python": platform.python_version(), "tamp": __version__}
+    for dist in ("unified-planning", "up-fast-downward", "ompl", "pybullet", "numpy"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    out["platform"] = f"{platform.system()} {platform.machine()}"
+    return out
+
+
+@dataclass
+class ActionReport:
+    """One executed (or failed) task-plan step."""
+
+    attempt: int
+    index: int
+    action: str
+    status: str  # "ok", "symbolic", "motion_failed", "execution_failed", "diverged"
+    message: str = ""
+    planner: str = ""
+    planning_time_s: float = 0.0
+    path_length_rad: float = 0.0
+    collision_checks: int = 0
+    queries: list[dict[str, Any]] = field(default_factory=list)
+    segments: list[dict[str, Any]] = field(default_factory=list)
+    unplanned_contacts: int = 0
+    where_after: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass
+class AttemptReport:
+    """One call of the task planner and what became of its plan."""
+
+    attempt: int
+    reason: str
+    plan: list[str]
+    task_time_s: float
+    added_facts: list[str] = field(default_factory=list)
+    outcome: str = ""
+
+
+@dataclass
+class RunReport:
+    """Everything report.json holds; see docs/outputs.md for the meaning of each field."""
+
+    scenario: str
+    scenario_file: str
+    seed: int
+    options: dict[str, Any]
+    versions: dict[str, str] = field(default_factory=versions)
+    status: str = "running"  # "success", "failed"
+    message: str = ""
+    attempts: list[AttemptReport] = field(default_factory=list)
+    actions: list[ActionReport] = field(default_factory=list)
+    goals: list[dict[str, Any]] = field(default_factory=list)
+    contacts: list[dict[str, Any]] = field(default_factory=list)
+    coverage: float | None = None
+    times_s: dict[str, float] = field(default_factory=lambda: {"task": 0.0, "motion": 0.0, "execution": 0.0})
+    outputs: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def replans(self) -> int:
+        return max(0, len(self.attempts) - 1)
+
+    def as_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data = {"report_schema": REPORT_SCHEMA, **data, "replans": self.replans}
+        data["command"] = " ".join(Path(sys.argv[0]).name.split() + sys.argv[1:]) if sys.argv else ""
+        return data
+
+
+def segment_dict(seg: Segment) -> dict[str, Any]:
+    """A segment for trajectory.json: its label, kind, object and joint waypoints [rad]."""
+    return {
+        "action_index": seg.action_index,
+        "action": seg.action,
+        "label": seg.label,
+        "kind": seg.kind.value,
+        "object": seg.obj,
+        "waypoints_rad": [[round(float(v), 6) for v in q] for q in seg.path],
+    }
+
+
+def write_report(path: Path, report: RunReport) -> Path:
+    """Write report.json atomically."""
+    return write_json(path, report.as_dict())
+
+
+def write_trajectory(path: Path, scenario: str, executed: list[Segment]) -> Path:
+    """Write trajectory.json atomically: the executed segments in order, grouped by action."""
+    actions: dict[str, dict[str, Any]] = {}
+    for seg in executed:
+        key = f"{seg.action_index}:{seg.action}"
+        entry = actions.setdefault(key, {"index": seg.action_index, "action": seg.action, "segments": []})
+        entry["segments"].append(segment_dict(seg))
+    payload = {
+        "scenario": scenario,
+        "joint_names": [f"panda_joint{i}" for i in range(1, 8)],
+        "units": "rad",
+        "actions": list(actions.values()),
+    }
+    return write_json(path, payload)
