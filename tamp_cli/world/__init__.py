@@ -1,0 +1,11 @@
+"""The PyBullet side of tamp: the world, its collision checker, the path re-check and IK.
+
+* :mod:`.world` — :class:`~.world.World`, one private DIRECT client with the Panda and the scene;
+* :mod:`.scene` — scenario -> :class:`~tamp_cli.geometry.WorldSpec`;
+* :mod:`.collision` — :class:`~.collision.CollisionChecker`, the planners' fast state/edge checks;
+* :mod:`.validate` — :func:`~.validate.validate_path`, the independent stateless re-check;
+* :mod:`.ik` — :func:`~.ik.solve_ik` and :func:`~.ik.forward_kinematics`;
+* :mod:`.robot`, :mod:`.selfpairs`, :mod:`.filters`, :mod:`.bodies`, :mod:`.pb` — their parts.
+
+Import the submodules directly; this package imports nothing so that ``tamp --help`` stays fast.
+"""

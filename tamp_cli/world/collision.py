@@ -1,0 +1,272 @@
+"""The fast collision checker the motion planners call millions of times.
+
+One state check poses the arm with one ``resetJointStatesMultiDof`` call, moves the held object with
+the hand, runs ``performCollisionDetection`` and reads every contact with one ``getContactPoints()``
+call. Bullet only computes the pairs that can matter (see :mod:`.filters`); each reported penetration
+is then confirmed with a stateless ``getClosestPoints`` on that pair, because the contact cache
+sometimes still holds a penetration from an earlier pose (measured.md: about 1 state in 20,000), and
+because Bullet's box-box contact algorithm over-reports the depth of shallow edge contacts (a tilted
+box resting on a table by 1 µm is reported 0.38 mm deep).
+
+A pair is in collision when its signed distance is below ``-tolerance_m`` (default 0.1 mm):
+penetration counts, touching does not (Bullet's GJK/EPA noise on touching convex shapes is about
+1e-6 m, and an object resting on the table or placed in a bin touches it exactly).
+The fixed base link is never reported by the contact pass; it is checked against the obstacles once
+per obstacle change, with ``base_tolerance_m`` (2 mm), because pybullet_data's ``panda_link0`` mesh
+reaches 1.03 mm below its frame and so always penetrates the surface the robot is mounted on.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from operator import le
+
+import numpy as np
+import pybullet
+
+from tamp_cli.world import pb
+from tamp_cli.world.world import World
+
+#: Penetration deeper than this is a collision [m].
+DEFAULT_TOLERANCE_M = 1e-4
+#: Penetration of the fixed base into obstacles tolerated (its mount) [m].
+DEFAULT_BASE_TOLERANCE_M = 2e-3
+#: Default edge resolution: the largest joint-space step [rad, L2] between checked states.
+DEFAULT_RESOLUTION_RAD = 0.01
+#: ``getClosestPoints`` search distance [m]. It must be positive: with exactly 0, PyBullet answers
+#: some shape pairs (boxes inside compounds) with its contact algorithm, whose box-box depth is off
+#: by up to 0.7 mm for tilted boxes; any positive distance selects the exact GJK/EPA closest points.
+CLOSEST_QUERY_M = 1e-5
+
+_BODY_A, _BODY_B = pb.CONTACT_BODY_A, pb.CONTACT_BODY_B
+_LINK_A, _LINK_B = pb.CONTACT_LINK_A, pb.CONTACT_LINK_B
+_DIST = pb.CONTACT_DISTANCE
+
+
+@functools.lru_cache(maxsize=4096)
+def edge_order(n: int) -> tuple[int, ...]:
+    """Order in which to check states ``1..n`` of an edge cut into ``n`` steps.
+
+    The far end ``n`` first (a planner's new state is the likeliest to collide), then the interior
+    by bisection (midpoint, then quarter points, ...), so a colliding edge fails after few checks.
+    """
+    order = [n]
+    intervals = [(0, n)]
+    while intervals:
+        nxt = []
+        for lo, hi in intervals:
+            if hi - lo < 2:
+                continue
+            mid = (lo + hi) // 2
+            order.append(mid)
+            nxt += [(lo, mid), (mid, hi)]
+        intervals = nxt
+    return tuple(order)
+
+
+class CollisionChecker:
+    """Validity of arm configurations and straight joint-space edges in one :class:`World`.
+
+    Attributes:
+        lower / upper: inclusive joint bounds [rad], shape (7,).
+        resolution: largest L2 step [rad] between states checked along an edge.
+        tolerance_m: penetration depth [m] above which a pair collides.
+        n_state_checks: state checks so far (``is_valid`` calls plus states inside ``check_motion``).
+        time_in_checks_s: wall time spent in ``is_valid`` and ``check_motion`` [s].
+        n_unconfirmed_contacts: reported penetrations that ``getClosestPoints`` did not confirm
+            (stale contacts and over-reported box-box depths).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        resolution: float = DEFAULT_RESOLUTION_RAD,
+        tolerance_m: float = DEFAULT_TOLERANCE_M,
+        base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+    ) -> None:
+        if not resolution > 0:
+            raise ValueError(f"`resolution` must be > 0 rad; got {resolution}")
+        if not tolerance_m >= 0 or not base_tolerance_m >= 0:
+            raise ValueError("`tolerance_m` and `base_tolerance_m` must be >= 0")
+        self.world = world
+        self.lower: np.ndarray = world.lower.copy()
+        self.upper: np.ndarray = world.upper.copy()
+        self._lower_list: list[float] = self.lower.tolist()
+        self._upper_list: list[float] = self.upper.tolist()
+        self.resolution = float(resolution)
+        self.tolerance_m = float(tolerance_m)
+        self.base_tolerance_m = float(base_tolerance_m)
+        self.n_state_checks = 0
+        self.time_in_checks_s = 0.0
+        self.n_unconfirmed_contacts = 0
+        self._base_key: tuple[int, int] | None = None
+        self._base_hits: list[tuple[int, int, int, int]] = []
+
+    # ------------------------------------------------------------------------------ the protocol
+    def is_valid(self, q: np.ndarray) -> bool:
+        """True when ``q`` [rad] (7,) is within the inclusive bounds and collision-free."""
+        t0 = time.perf_counter()
+        self.n_state_checks += 1
+        values = q.tolist()
+        ok = self._in_bounds(values) and self._free(values)
+        self.time_in_checks_s += time.perf_counter() - t0
+        return ok
+
+    def check_motion(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        """True when the straight edge ``q_a`` -> ``q_b`` is free (``q_a`` is assumed valid).
+
+        Checks ``q_b`` and interior states at most :attr:`resolution` apart (L2), far end first and
+        then by bisection.
+        """
+        t0 = time.perf_counter()
+        try:
+            end = q_b.tolist()
+            if not self._in_bounds(end):
+                self.n_state_checks += 1
+                return False
+            delta = q_b - q_a
+            n = max(1, math.ceil(float(np.linalg.norm(delta)) / self.resolution))
+            if n == 1:
+                self.n_state_checks += 1
+                return self._free(end)
+            states = (q_a + np.outer(np.arange(n + 1) / n, delta)).tolist()
+            states[n] = end
+            for i in edge_order(n):
+                self.n_state_checks += 1
+                if not self._free(states[i]):
+                    return False
+            return True
+        finally:
+            self.time_in_checks_s += time.perf_counter() - t0
+
+    def reset_counters(self) -> None:
+        """Zero :attr:`n_state_checks`, :attr:`time_in_checks_s` and :attr:`n_unconfirmed_contacts`."""
+        self.n_state_checks = 0
+        self.time_in_checks_s = 0.0
+        self.n_unconfirmed_contacts = 0
+
+    # ------------------------------------------------------------------------------ diagnostics
+    def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
+        """Names of every colliding pair at ``q`` (robot link or held object first), sorted.
+
+        Example: ``[("panda_link5", "bin1")]``. Joint bounds are not considered.
+        """
+        w = self.world
+        self._refresh_base()
+        w.set_joints(q)
+        c = w.client
+        pybullet.performCollisionDetection(physicsClientId=c)
+        keys = set(self._base_hits)
+        skip, ignored = w.filters.skip, w.filters.ignored_bodies
+        seen: set[tuple[int, int, int, int]] = set()
+        movers = {w.robot, w.attached.body if w.attached is not None else w.robot}
+        for pt in pybullet.getContactPoints(physicsClientId=c):
+            if pt[_DIST] < -self.tolerance_m:
+                key = (pt[_BODY_A], pt[_LINK_A], pt[_BODY_B], pt[_LINK_B])
+                if key in skip or key[0] in ignored or key[2] in ignored or key in seen:
+                    continue
+                if key[0] not in movers and key[2] not in movers:
+                    continue
+                seen.add(key)
+                seen.add((key[2], key[3], key[0], key[1]))
+                if self._confirmed(key):
+                    keys.add(key)
+        return sorted({self._names(k) for k in keys})
+
+    def _names(self, key: tuple[int, int, int, int]) -> tuple[str, str]:
+        w = self.world
+        a, b = (key[0], key[1]), (key[2], key[3])
+        held = w.attached.body if w.attached is not None else None
+        rank_a = 0 if a[0] == w.robot else 1 if a[0] == held else 2
+        rank_b = 0 if b[0] == w.robot else 1 if b[0] == held else 2
+        if rank_b < rank_a:
+            a, b = b, a
+        return (w.name_of(*a), w.name_of(*b))
+
+    # ------------------------------------------------------------------------- allowed contacts
+    def set_ignored(self, names: set[str] | frozenset[str] | tuple[str, ...] | list[str]) -> None:
+        """Ignore every contact with these bodies (replaces the previous set; pass ``()`` to clear).
+
+        Ignored bodies and allowed contacts are world state (:attr:`World.filters`): every checker
+        of the world and :func:`~tamp_cli.world.validate.validate_path` see them.
+        """
+        self.world.filters.set_ignored(names)
+
+    @contextmanager
+    def allow_contacts_with(self, object_name: str) -> Iterator[None]:
+        """Within the block, the hand, the fingers and the held object may touch ``object_name``.
+
+        E.g. the object being grasped during the approach, or the table a held object is lifted from.
+        The arm's other links still may not.
+        """
+        self.world.filters.allow(object_name)
+        try:
+            yield
+        finally:
+            self.world.filters.disallow(object_name)
+
+    # ------------------------------------------------------------------------------- internals
+    def _in_bounds(self, values: list[float]) -> bool:
+        return all(map(le, self._lower_list, values)) and all(map(le, values, self._upper_list))
+
+    def _free(self, values: list[float]) -> bool:
+        """Collision-free at ``values`` (a list of 7 floats); no bounds check, no counting."""
+        w = self.world
+        if self._base_key != (w.env_version, w.filters.version):
+            self._refresh_base()
+        if self._base_hits:
+            return False
+        w.set_joints(values)
+        c = w.client
+        pybullet.performCollisionDetection(physicsClientId=c)
+        limit = -self.tolerance_m
+        skip = w.filters.skip
+        ignored = w.filters.ignored_bodies
+        robot_body = w.robot
+        held = w.attached.body if w.attached is not None else robot_body
+        refuted: set[tuple[int, int, int, int]] | None = None  # pairs already re-measured as free
+        for pt in pybullet.getContactPoints(physicsClientId=c):
+            if pt[_DIST] < limit:
+                key = (pt[_BODY_A], pt[_LINK_A], pt[_BODY_B], pt[_LINK_B])
+                if key in skip or key[0] in ignored or key[2] in ignored or (refuted and key in refuted):
+                    continue
+                if key[0] != robot_body and key[2] != robot_body and key[0] != held and key[2] != held:
+                    continue  # obstacle vs obstacle (only computed in physics mode)
+                if self._confirmed(key):
+                    return False
+                refuted = refuted or set()
+                refuted.add(key)
+        return True
+
+    def _confirmed(self, key: tuple[int, int, int, int]) -> bool:
+        """Re-measure one reported pair statelessly; count it as unconfirmed if it is not penetrating."""
+        points = pybullet.getClosestPoints(
+            key[0], key[2], CLOSEST_QUERY_M, linkIndexA=key[1], linkIndexB=key[3], physicsClientId=self.world.client
+        )
+        if any(p[_DIST] < -self.tolerance_m for p in points):
+            return True
+        self.n_unconfirmed_contacts += 1
+        return False
+
+    def _refresh_base(self) -> None:
+        """Check the fixed base link against every obstacle (it never moves, so once per change)."""
+        w = self.world
+        self._base_key = (w.env_version, w.filters.version)
+        hits = []
+        ignored = w.filters.ignored_bodies
+        for body in w.environment_bodies():
+            if body in ignored:
+                continue
+            points = pybullet.getClosestPoints(
+                w.robot, body, CLOSEST_QUERY_M, linkIndexA=pb.BASE_LINK, physicsClientId=w.client
+            )
+            for p in points:
+                if p[_DIST] < -self.base_tolerance_m:
+                    hits.append((w.robot, pb.BASE_LINK, body, int(p[_LINK_B])))
+                    break
+        self._base_hits = hits
