@@ -21,6 +21,11 @@ from planners.errors import PlannerError, PlannerSettingsError, UnknownPlannerEr
 from planners.registry import REGISTRY, PlannerInfo, list_planners, make_planner, planner_class, planner_names
 from planners.settings import ParamInfo, PlannerSettings, Range
 
+import logging as _logging
+
+# Libraries log, the CLI decides what is shown: without this, warnings would reach stderr unasked.
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
+
 if TYPE_CHECKING:
     from planners.base import NumpyPlanner, SolveStats
     from planners.birrt import BiRRT, BiRRTSettings, GrowState

@@ -59,3 +59,4 @@ planning:
 expect:
   outcome: success
   plan_length: 10
+  replans: 0

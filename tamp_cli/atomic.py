@@ -5,6 +5,7 @@ A reader never sees a half-written file, and an interrupted run leaves the previ
 
 from __future__ import annotations
 
+import enum
 import json
 import os
 import tempfile
@@ -76,4 +77,6 @@ def _json_default(value: Any) -> Any:
         return value.tolist()
     if isinstance(value, Path):
         return str(value)
+    if isinstance(value, enum.Enum):
+        return value.value
     raise TypeError(f"not JSON serializable: {type(value).__name__}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import typer
 
 from tamp_cli import __version__
+from tamp_cli.commands.bench import bench_command
 from tamp_cli.commands.pddl import pddl_command
 from tamp_cli.commands.plan import plan_command
 from tamp_cli.commands.schema import schema_command
@@ -35,14 +36,20 @@ def _main(
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="Log what the library does to stderr."),
 ) -> None:
     """Exit codes: 0 success, 1 no plan or failed goal, 2 bad input, 3 output not writable, 70 internal error."""
+    if verbose:
+        import logging
+
+        logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
 
 app.command("plan")(plan_command)
 app.command("pddl")(pddl_command)
 app.command("validate")(validate_command)
 app.command("schema")(schema_command)
+app.command("bench")(bench_command)
 
 
 def _register_optional() -> None:

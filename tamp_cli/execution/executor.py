@@ -291,6 +291,13 @@ class PhysicsExecutor:
         """Set the arm motors' reference position [rad] and velocity [rad/s] (held until changed)."""
         self._arm_target, self._arm_velocity = q, qd
 
+    def slip(self) -> str | None:
+        """Injected fault: the held object slips out (constraint gone, fingers open); returns its name."""
+        name = gripper.detach(self)
+        self.finger_target_m = 0.04
+        self.finger_force_n = self.settings.finger_force_n
+        return name
+
     def step(self, n: int = 1) -> None:
         """Advance physics ``n`` steps, applying the current motor commands, monitors and frame callback."""
         w, c, s = self.world, self.world.client, self.settings

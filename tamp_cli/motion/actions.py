@@ -66,6 +66,8 @@ class ActionPlanner:
         self.kinds: dict[str, str] = {o.name: o.shape.kind for o in scenario.objects}
         #: Releases per object that did not end in the bin (set by the run loop), to vary the next one.
         self.missed_releases: dict[str, int] = {}
+        #: Injected faults: the next release of these objects is displaced by the offset [m] (used once).
+        self.release_offsets: dict[str, Vec3] = {}
         sponge = scenario.tools.sponge
         self.sizes[sponge.name] = sponge.size_m
         self.kinds[sponge.name] = "box"
@@ -77,13 +79,26 @@ class ActionPlanner:
         body = w.body_id(obj)
         lo, _hi = pybullet.getAABB(body, physicsClientId=w.client)
         support = self._support_below(obj)
-        grasps = grasp_candidates(w.client, body, self.sizes[obj], self.kinds[obj], lo[2])
-        if not grasps:
+        on_top = self._resting_on(obj)
+        if on_top:
+            names = ", ".join(on_top)
             return ActionMotion(
                 failure=MotionFailure(
-                    FailureKind.NO_CANDIDATE,
-                    f"{action}: no grasp fits {obj!r} (rays found nothing to hold, or the finger lanes are blocked)",
-                    self._movable_near(obj),
+                    FailureKind.BLOCKED, f"{action}: {names} rest{'s' if len(on_top) == 1 else ''} on {obj!r}", on_top
+                )
+            )
+        lane_hits: Counter[int] = Counter()
+        grasps = grasp_candidates(w.client, body, self.sizes[obj], self.kinds[obj], lo[2], lane_hits)
+        if not grasps:
+            in_the_way = [w.name_of(b) for b, _ in lane_hits.most_common() if w.name_of(b) in w.movable]
+            why = f"the fingers' way down is blocked by {', '.join(in_the_way)}" if in_the_way else (
+                "rays found nothing to hold between the fingers, or the finger lanes are blocked"
+            )
+            return ActionMotion(
+                failure=MotionFailure(
+                    FailureKind.BLOCKED if in_the_way else FailureKind.NO_CANDIDATE,
+                    f"{action}: no grasp fits {obj!r}: {why}",
+                    in_the_way,
                 )
             )
         q0 = w.joints()
@@ -180,7 +195,11 @@ class ActionPlanner:
         bottom_below_frame = obj_pos[2] - lo[2]
         tried: Counter[str] = Counter()
         blockers: Counter[str] = Counter()
-        for target_pos, target_quat in self._release_poses(obj, bin_name, obj_quat, bottom_below_frame):
+        poses = self._release_poses(obj, bin_name, obj_quat, bottom_below_frame)
+        offset = self.release_offsets.pop(obj, None)
+        if offset is not None:  # an injected fault: the placement goes wrong
+            poses = [((p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]), q) for p, q in poses]
+        for target_pos, target_quat in poses:
             tcp_pos, tcp_quat = compose(target_pos, target_quat, *_inverse(obj_in_ee))
             ik = ctx.ik(tcp_pos, tcp_quat, q0)
             if ik.status is not IKStatus.OK or ik.q is None:
@@ -482,8 +501,19 @@ class ActionPlanner:
             return self.scenario.table.name
         return w.name_of(hit)
 
-    def _movable_near(self, obj: str) -> list[str]:
-        return sorted(n for n in self.world.movable if n != obj)
+    def _resting_on(self, obj: str) -> list[str]:
+        """Movable bodies whose bottom rests on ``obj``'s top (a mug standing on a tray)."""
+        w = self.world
+        lo, hi = pybullet.getAABB(w.body_id(obj), physicsClientId=w.client)
+        found = []
+        for name in sorted(w.movable - {obj}):
+            if w.attached is not None and w.attached.name == name:
+                continue
+            olo, ohi = pybullet.getAABB(w.body_id(name), physicsClientId=w.client)
+            overlap = all(olo[i] < hi[i] and lo[i] < ohi[i] for i in range(2))
+            if overlap and lo[2] + 0.5 * (hi[2] - lo[2]) < olo[2] <= hi[2] + 0.01:
+                found.append(name)
+        return found
 
     def _count_blocker(self, blockers: Counter[str], pair: tuple[str, str] | None, obj: str) -> None:
         if pair is None:

@@ -53,6 +53,7 @@ class FailureKind(enum.Enum):
     """Why an action has no motion."""
 
     UNREACHABLE = "unreachable"
+    BLOCKED = "blocked"
     START_IN_COLLISION = "start_in_collision"
     TIMEOUT = "timeout"
     FAILED_CHECK = "failed_independent_check"

@@ -17,6 +17,7 @@ neighbour or the table).
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
@@ -73,11 +74,13 @@ def grasp_candidates(
     size_m: tuple[float, float, float],
     kind: str,
     support_z: float,
+    blockers: Counter[int] | None = None,
 ) -> list[Grasp]:
     """Top-down grasps of ``body`` (its declared bounding-box ``size_m`` and ``kind``), best first.
 
     ``support_z`` is the height of the surface the object rests on [m]; grasps never reach below it.
-    Across grasps come first (narrowest hold first), then rim grasps.
+    Across grasps come first (narrowest hold first), then rim grasps. Bodies found in the fingers' lanes
+    of rejected candidates are counted into ``blockers`` (body id -> candidates they blocked).
     """
     pos, quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=client)
     lo, hi = pybullet.getAABB(body, physicsClientId=client)
@@ -98,7 +101,7 @@ def grasp_candidates(
             for flip in (0.0, math.pi):
                 closing = axis_yaw + flip
                 d = (math.cos(closing), math.sin(closing))
-                width = _probe(client, body, (cx, cy, z), d)
+                width = _probe(client, body, (cx, cy, z), d, blockers)
                 if width is not None and width <= limit:
                     label = f"across {math.degrees(k * math.pi / n_axes):.0f} deg" + (" flipped" if flip else "")
                     across.append(Grasp((cx, cy, z), top_down_quat(closing), d, width, "across", label))
@@ -116,14 +119,16 @@ def grasp_candidates(
             for flip in (0.0, math.pi):
                 closing = normal_yaw + flip
                 d = (math.cos(closing), math.sin(closing))
-                width = _probe(client, body, p, d)
+                width = _probe(client, body, p, d, blockers)
                 if width is not None and width <= limit:
                     label = f"rim side {side} inset {inset * 1000:.0f} mm" + (" flipped" if flip else "")
                     rim.append(Grasp(p, top_down_quat(closing), d, width, "rim", label))
     return across + rim
 
 
-def _probe(client: int, body: int, tcp: Vec3, closing: tuple[float, float]) -> float | None:
+def _probe(
+    client: int, body: int, tcp: Vec3, closing: tuple[float, float], blockers: Counter[int] | None = None
+) -> float | None:
     """Width of ``body`` between the pads [m] if the grasp geometry holds, else None.
 
     The closing line (probed at two heights along the pads) must hit ``body`` first from both sides, and
@@ -147,7 +152,10 @@ def _probe(client: int, body: int, tcp: Vec3, closing: tuple[float, float]) -> f
             starts.append((px, py, z + 0.15))
             ends.append((px, py, z - 0.005))
     hits = pybullet.rayTestBatch(starts, ends, physicsClientId=client)
-    if not all(h[0] == -1 for h in hits[4:]):
+    in_lanes = {h[0] for h in hits[4:] if h[0] != -1}
+    if in_lanes:
+        if blockers is not None:
+            blockers.update(in_lanes - {body})
         return None
     for i in (0, 2):
         fwd, back = hits[i], hits[i + 1]

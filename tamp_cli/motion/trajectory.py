@@ -66,3 +66,14 @@ class Segment:
     @property
     def end(self) -> FloatArray:
         return self.path[-1]
+
+
+def split_path(path: FloatArray, fraction: float) -> tuple[FloatArray, FloatArray]:
+    """Split a joint path at ``fraction`` (0..1) of its length; both parts contain the split point."""
+    steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    target = float(fraction) * float(steps.sum())
+    cumulative = np.concatenate([[0.0], np.cumsum(steps)])
+    k = int(np.clip(np.searchsorted(cumulative, target, side="right") - 1, 0, len(steps) - 1))
+    t = 0.0 if steps[k] == 0 else (target - cumulative[k]) / steps[k]
+    point = path[k] + t * (path[k + 1] - path[k])
+    return np.vstack([path[: k + 1], point]), np.vstack([point, path[k + 1 :]])

@@ -13,7 +13,7 @@ from __future__ import annotations
 import contextlib
 import time
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from typing import Any, NoReturn
 
 import numpy as np
@@ -23,13 +23,13 @@ from tamp_cli.execution.executor import PhysicsExecutor, SegmentOutcome
 from tamp_cli.execution.verify import verify_goals
 from tamp_cli.motion.actions import ActionMotion, ActionPlanner
 from tamp_cli.motion.context import MotionContext, MotionSettings
-from tamp_cli.motion.trajectory import Segment, SegmentKind
+from tamp_cli.motion.trajectory import Segment, SegmentKind, split_path
 from tamp_cli.run.feedback import apply_effects, diverges, explain_failure, observe
 from tamp_cli.run.options import RunOptions
 from tamp_cli.run.outputs import write_outputs
 from tamp_cli.run.report import ActionReport, AttemptReport, RunReport
 from tamp_cli.run.sync import sync_objects
-from tamp_cli.scenario.model import Scenario
+from tamp_cli.scenario.model import Fault, ReleaseOffsetFault, Scenario, SlipFault
 from tamp_cli.task.domain import TaskFacts, initial_facts
 from tamp_cli.task.solve import TaskAction, TaskPlan, solve_task
 from tamp_cli.world.collision import CollisionChecker
@@ -103,6 +103,10 @@ class _Runner:
 
             self.recorder = Recorder(execution)
         self.wiped = False
+        self.pending_faults: list[Fault] = list(scenario.faults)
+        self.actions.release_offsets = {
+            f.object: f.offset_m for f in scenario.faults if isinstance(f, ReleaseOffsetFault)
+        }
 
     # ------------------------------------------------------------------------------------ phases
     def run(self) -> None:
@@ -112,6 +116,9 @@ class _Runner:
             return
         facts = initial_facts(self.scenario)
         reason = "initial plan"
+        if facts.blocked:
+            known = ", ".join(f"blocked({below}, {above})" for below, above in sorted(facts.blocked))
+            reason += f"; from the scenario's stacking: {known}"
         with self.executor, contextlib.suppress(_Stop):
             while True:
                 attempt = len(self.report.attempts)
@@ -192,6 +199,7 @@ class _Runner:
                     self.actions.missed_releases[step.args[0]] = self.actions.missed_releases.get(step.args[0], 0) + 1
                 self._record(entry)
                 self.report.attempts[-1].outcome = f"{step}: {why}"
+                self._resync_planning()
                 return observed.facts, f"after {step}: {why}", ()
             entry.status = "ok"
             self._record(entry)
@@ -239,13 +247,35 @@ class _Runner:
         t0 = time.perf_counter()
         outcomes = []
         for seg in motion.segments:
-            outcome = self.executor.execute_segment(seg, on_frame=self.recorder)
-            outcomes.append(outcome)
-            self.executed.append(seg)
-            if not outcome.ok:
+            for piece in self._inject_slip(seg):
+                if piece is None:
+                    slipped = self.executor.slip()
+                    self.emit("fault", {"kind": "slip", "object": slipped, "action": seg.action})
+                    self.report.faults.append(f"{slipped} slipped out of the gripper during {seg.action}")
+                    continue
+                outcome = self.executor.execute_segment(piece, on_frame=self.recorder)
+                outcomes.append(outcome)
+                self.executed.append(piece)
+                if not outcome.ok:
+                    break
+            if outcomes and not outcomes[-1].ok:
                 break
         self.report.times_s["execution"] += time.perf_counter() - t0
         return outcomes
+
+    def _inject_slip(self, seg: Segment) -> list[Segment | None]:
+        """``[seg]``, or, for a pending slip fault, the segment split where it slips (``None`` marks it)."""
+        fault = next(
+            (f for f in self.pending_faults
+             if isinstance(f, SlipFault) and f.object == seg.obj and seg.label == "transfer"),
+            None,
+        )  # fmt: skip
+        if fault is None or len(seg.path) < 2:
+            return [seg]
+        self.pending_faults.remove(fault)
+        first, second = split_path(seg.path, fault.at_fraction)
+        slipped = replace(seg, path=second, label="transfer (object slipped)", obj=None, finger_opening_m=0.04)
+        return [replace(seg, path=first), None, slipped]
 
     def _action_entry(self, attempt: int, index: int, step: TaskAction, first_record: int) -> ActionReport:
         records = self.ctx.records[first_record:]
@@ -264,8 +294,10 @@ class _Runner:
         self.emit("action", entry)
 
     def _resync_planning(self) -> None:
-        """After a failed motion, the planning world goes back to the simulated state."""
-        self.planning.set_joints(self.executor.arm_positions() if self.executed else self.planning.joints())
+        """Before replanning, the planning world takes the simulated state: the arm where it really is
+        (execution may have stopped before the action's end), the objects where they really are."""
+        self.planning.detach()
+        self.planning.set_joints(self.executor.arm_positions())
         sync_objects(self.planning, self.execution, self.executor.held)
 
     def _fail(self, message: str) -> None:

@@ -77,6 +77,7 @@ class RunReport:
     coverage: float | None = None
     times_s: dict[str, float] = field(default_factory=lambda: {"task": 0.0, "motion": 0.0, "execution": 0.0})
     outputs: dict[str, str] = field(default_factory=dict)
+    faults: list[str] = field(default_factory=list)
 
     @property
     def replans(self) -> int:

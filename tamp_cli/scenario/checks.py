@@ -103,6 +103,11 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
                 raise DependencyCycleError(
                     f"{locate(['objects', i, 'after', j])}: {obj.name!r} cannot come after itself"
                 )
+    for i, obj in enumerate(scenario.objects):
+        if obj.rests_on is not None and (obj.rests_on not in objects or obj.rests_on == obj.name):
+            raise UnknownNameError(
+                f"{locate(['objects', i, 'rests_on'])}: {obj.rests_on!r} is not another object; {did_you_mean(obj.rests_on, objects - {obj.name})}"
+            )
     for obj_name, bin_name in scenario.goals.in_bin.items():
         if obj_name not in objects:
             raise UnknownNameError(
@@ -112,6 +117,11 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
         if bin_name not in bins:
             raise UnknownNameError(
                 f"{locate(['goals', 'in_bin', obj_name])}: unknown bin {bin_name!r}; {did_you_mean(bin_name, bins)}"
+            )
+    for i, fault in enumerate(scenario.faults):
+        if fault.object not in objects:
+            raise UnknownNameError(
+                f"{locate(['faults', i, 'object'])}: unknown object {fault.object!r}; {did_you_mean(fault.object, objects)}"
             )
     clean = scenario.goals.clean
     if clean is not None:
@@ -230,8 +240,21 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
                 f"(x {top.lo[0]:.3f}..{top.hi[0]:.3f}, y {top.lo[1]:.3f}..{top.hi[1]:.3f} m)"
             )
         placed.append((name, loc, box))
+    declared_on = {o.name: o.rests_on for o in scenario.objects if o.rests_on is not None}
+    boxes = {name: box for name, _, box in placed}
     for name, loc, box in placed:
         z = box.lo[2]
+        below = declared_on.get(name)
+        if below is not None:
+            holder = boxes[below]
+            cx, cy = 0.5 * (box.lo[0] + box.hi[0]), 0.5 * (box.lo[1] + box.hi[1])
+            inside = holder.lo[0] <= cx <= holder.hi[0] and holder.lo[1] <= cy <= holder.hi[1]
+            if not (inside and holder.lo[2] - SUPPORT_TOLERANCE_M <= z <= holder.hi[2] + SUPPORT_TOLERANCE_M):
+                raise ScenarioError(
+                    f"{locate([*loc, 'pose', 'position_m'])}: {name!r} is declared `rests_on: {below}` but does not stand "
+                    f"on or in it (its bottom centre must lie within {below!r}'s bounding box)"
+                )
+            continue
         supports = [abs(z - top_z) <= SUPPORT_TOLERANCE_M]
         supports += [
             abs(z - other.hi[2]) <= SUPPORT_TOLERANCE_M and _xy_overlap(box, other)
@@ -246,6 +269,8 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
     everything = bodies + placed
     for i, (name_a, loc_a, box_a) in enumerate(everything):
         for name_b, _loc_b, box_b in everything[i + 1 :]:
+            if declared_on.get(name_a) == name_b or declared_on.get(name_b) == name_a:
+                continue
             if box_a.overlaps(box_b):
                 raise ScenarioError(
                     f"{locate([*loc_a, 'pose', 'position_m'])}: {name_a!r} is inside {name_b!r} "

@@ -152,6 +152,8 @@ def _clean_loc(loc: Sequence[int | str]) -> list[int | str]:
     for i, part in enumerate(loc):
         if i > 0 and loc[i - 1] == "shape" and part in ("box", "cylinder", "urdf"):
             continue
+        if i > 1 and loc[i - 2] == "faults" and part in ("slip", "release_offset"):
+            continue
         if isinstance(part, str) and part.startswith("function-"):
             continue
         cleaned.append(part)

@@ -142,6 +142,11 @@ class ObjectSpec(StrictModel):
     after: tuple[Name, ...] = Field(
         default=(), description="objects that must be in their bins before this one may be picked"
     )
+    rests_on: Name | None = Field(
+        default=None,
+        description="the object this one rests on or in (a mug inside a tray); its pose may then lie within "
+        "that object's bounding box, e.g. on a tray's floor below the rim",
+    )
 
 
 class SpongeSpec(StrictModel):
@@ -189,11 +194,35 @@ class PlanningSpec(StrictModel):
     )
 
 
+class SlipFault(StrictModel):
+    """Injected fault: ``object`` slips out of the gripper during its first transfer to a bin."""
+
+    kind: Literal["slip"]
+    object: Name
+    at_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = Field(
+        default=0.3, description="fraction of the transfer path (by joint-space length) at which it slips"
+    )
+
+
+class ReleaseOffsetFault(StrictModel):
+    """Injected fault: the first release of ``object`` happens ``offset_m`` away from the planned spot."""
+
+    kind: Literal["release_offset"]
+    object: Name
+    offset_m: Vec3 = Field(description="displacement of the release point [m], world x y z")
+
+
+Fault = Annotated[SlipFault | ReleaseOffsetFault, Field(discriminator="kind")]
+
+
 class ExpectSpec(StrictModel):
     """What the shipped test catalogue expects of this scenario (ignored by `tamp plan`)."""
 
     outcome: Literal["success", "bad_input", "no_plan"] = "success"
     plan_length: Annotated[int, Field(ge=0)] | None = None
+    replans: Annotated[int, Field(ge=0)] | None = Field(
+        default=None, description="how many times the run must go back to the task planner"
+    )
     message_contains: str | None = None
 
 
@@ -210,6 +239,9 @@ class Scenario(StrictModel):
     tools: ToolsSpec
     goals: GoalsSpec
     planning: PlanningSpec = Field(default_factory=PlanningSpec)
+    faults: tuple[Fault, ...] = Field(
+        default=(), description="faults injected during execution, each once (for testing the replanning)"
+    )
     expect: ExpectSpec = Field(default_factory=ExpectSpec)
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)

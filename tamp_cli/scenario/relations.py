@@ -7,9 +7,9 @@ from tamp_cli.scenario.model import Scenario, shape_size
 
 
 def stacked_pairs(scenario: Scenario) -> frozenset[tuple[str, str]]:
-    """(below, above) pairs of objects where ``above`` rests on ``below``."""
+    """(below, above) pairs of objects where ``above`` rests on ``below`` (declared ``rests_on:`` or touching)."""
     boxes = {o.name: bottom_box(o.pose, shape_size(o.shape)) for o in scenario.objects}
-    pairs = set()
+    pairs = {(o.rests_on, o.name) for o in scenario.objects if o.rests_on is not None}
     for above, a in boxes.items():
         for below, b in boxes.items():
             if above == below:
