@@ -169,16 +169,19 @@ class ActionPlanner:
                 ]
             )
         summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())
-        reach = math.dist(self._shoulder(), grasps[0].position_m)
-        return ActionMotion(
-            failure=MotionFailure(
-                FailureKind.UNREACHABLE,
-                f"{action}: {obj!r} is unreachable: no collision-free grasp among "
-                f"{min(len(grasps), ctx.settings.max_candidates)} tried ({summary}); it is {reach:.2f} m from "
-                f"the shoulder, the Panda reaches about {PANDA_REACH_M:.2f} m",
-                [b for b, _ in blockers.most_common()],
-            )
-        )
+        n_tried = min(len(grasps), ctx.settings.max_candidates)
+        in_the_way = [b for b, _ in blockers.most_common()]
+        if in_the_way:
+            message = (f"{action}: {obj!r} cannot be grasped: {', '.join(in_the_way)} in the way "
+                       f"({n_tried} grasps tried: {summary})")
+            kind = FailureKind.BLOCKED
+        else:
+            reach = math.dist(self._shoulder(), grasps[0].position_m)
+            message = (f"{action}: {obj!r} is unreachable: no collision-free grasp among {n_tried} tried "
+                       f"({summary}); it is {reach:.2f} m from the shoulder, the Panda reaches about "
+                       f"{PANDA_REACH_M:.2f} m")
+            kind = FailureKind.UNREACHABLE
+        return ActionMotion(failure=MotionFailure(kind, message, in_the_way))
 
     # ------------------------------------------------------------------------------------ place
     def place(self, index: int, action: str, obj: str, bin_name: str) -> ActionMotion:

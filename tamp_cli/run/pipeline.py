@@ -125,6 +125,7 @@ class _Runner:
                 plan = self._task_plan(facts, attempt, reason)
                 outcome = self._follow_plan(plan, facts, attempt)
                 if outcome is None:
+                    self.report.attempts[-1].outcome = "completed"
                     break
                 facts, reason, added = outcome
                 self.report.attempts[-1].added_facts = list(added)
