@@ -14,14 +14,13 @@ are imported on first use. See docs/planners.md.
 from __future__ import annotations
 
 import importlib
+import logging as _logging
 from typing import TYPE_CHECKING, Any
 
 from planners.checker import FunctionChecker, MotionChecker, SpaceInformationChecker
 from planners.errors import PlannerError, PlannerSettingsError, UnknownPlannerError, UnsupportedProblemError
 from planners.registry import REGISTRY, PlannerInfo, list_planners, make_planner, planner_class, planner_names
 from planners.settings import ParamInfo, PlannerSettings, Range
-
-import logging as _logging
 
 # Libraries log, the CLI decides what is shown: without this, warnings would reach stderr unasked.
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())

@@ -163,9 +163,9 @@ class ActionPlanner:
                         SegmentKind.CARTESIAN,
                         lift.path,
                         obj,
-                        frozenset({obj, support} - {None}),
+                        frozenset(n for n in (obj, support) if n is not None),
                         finger_opening_m=0.0,
-                    ),  # type: ignore[arg-type]
+                    ),
                 ]
             )
         summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())

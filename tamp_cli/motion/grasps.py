@@ -161,7 +161,7 @@ def _probe(
         fwd, back = hits[i], hits[i + 1]
         if fwd[0] == body and back[0] == body:
             # Hit fractions along the 2*reach line from each end.
-            return max(0.0, 2 * reach * (1.0 - fwd[2] - back[2]))
+            return max(0.0, 2 * reach * (1.0 - float(fwd[2]) - float(back[2])))
     return None
 
 

@@ -61,11 +61,11 @@ class Segment:
 
     @property
     def start(self) -> FloatArray:
-        return self.path[0]
+        return np.asarray(self.path[0], dtype=np.float64)
 
     @property
     def end(self) -> FloatArray:
-        return self.path[-1]
+        return np.asarray(self.path[-1], dtype=np.float64)
 
 
 def split_path(path: FloatArray, fraction: float) -> tuple[FloatArray, FloatArray]:

@@ -19,7 +19,8 @@ from typing import Any, NoReturn
 import numpy as np
 
 from tamp_cli.errors import NoPlanError
-from tamp_cli.execution.executor import PhysicsExecutor, SegmentOutcome
+from tamp_cli.execution.executor import PhysicsExecutor
+from tamp_cli.execution.results import SegmentOutcome
 from tamp_cli.execution.verify import verify_goals
 from tamp_cli.motion.actions import ActionMotion, ActionPlanner
 from tamp_cli.motion.context import MotionContext, MotionSettings

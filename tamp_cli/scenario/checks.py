@@ -106,7 +106,8 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
     for i, obj in enumerate(scenario.objects):
         if obj.rests_on is not None and (obj.rests_on not in objects or obj.rests_on == obj.name):
             raise UnknownNameError(
-                f"{locate(['objects', i, 'rests_on'])}: {obj.rests_on!r} is not another object; {did_you_mean(obj.rests_on, objects - {obj.name})}"
+                f"{locate(['objects', i, 'rests_on'])}: {obj.rests_on!r} is not another object; "
+                f"{did_you_mean(obj.rests_on, objects - {obj.name})}"
             )
     for obj_name, bin_name in scenario.goals.in_bin.items():
         if obj_name not in objects:
@@ -121,7 +122,8 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
     for i, fault in enumerate(scenario.faults):
         if fault.object not in objects:
             raise UnknownNameError(
-                f"{locate(['faults', i, 'object'])}: unknown object {fault.object!r}; {did_you_mean(fault.object, objects)}"
+                f"{locate(['faults', i, 'object'])}: unknown object {fault.object!r}; "
+                f"{did_you_mean(fault.object, objects)}"
             )
     clean = scenario.goals.clean
     if clean is not None:
@@ -251,8 +253,8 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
             inside = holder.lo[0] <= cx <= holder.hi[0] and holder.lo[1] <= cy <= holder.hi[1]
             if not (inside and holder.lo[2] - SUPPORT_TOLERANCE_M <= z <= holder.hi[2] + SUPPORT_TOLERANCE_M):
                 raise ScenarioError(
-                    f"{locate([*loc, 'pose', 'position_m'])}: {name!r} is declared `rests_on: {below}` but does not stand "
-                    f"on or in it (its bottom centre must lie within {below!r}'s bounding box)"
+                    f"{locate([*loc, 'pose', 'position_m'])}: {name!r} is declared `rests_on: {below}` but does "
+                    f"not stand on or in it (its bottom centre must lie within {below!r}'s bounding box)"
                 )
             continue
         supports = [abs(z - top_z) <= SUPPORT_TOLERANCE_M]
