@@ -12,3 +12,5 @@ Modules (import them directly; this package imports nothing so that ``tamp --hel
 * :mod:`.verify` — where objects are; goal checks.
 * :mod:`.render` — PNG snapshots and GIF recordings (TinyRenderer).
 """
+
+import tamp_cli._pybullet  # noqa: F401  (PyBullet without its banner, before any submodule imports it)

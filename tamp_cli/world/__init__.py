@@ -9,3 +9,5 @@
 
 Import the submodules directly; this package imports nothing so that ``tamp --help`` stays fast.
 """
+
+import tamp_cli._pybullet  # noqa: F401  (PyBullet without its banner, before any submodule imports it)
