@@ -21,12 +21,12 @@ from tamp_cli.errors import EXIT_INTERNAL, EXIT_INTERRUPTED, TampError
 
 def stdout() -> Console:
     """Console for results. Created per call so Typer's test runner captures it."""
-    return Console(file=sys.stdout, highlight=False, soft_wrap=True)
+    return Console(file=sys.stdout, highlight=False, soft_wrap=True, markup=False)
 
 
 def stderr() -> Console:
     """Console for diagnostics."""
-    return Console(file=sys.stderr, highlight=False, soft_wrap=True)
+    return Console(file=sys.stderr, highlight=False, soft_wrap=True, markup=False)
 
 
 def debug_enabled() -> bool:

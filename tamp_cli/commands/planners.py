@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -10,26 +10,37 @@ from tamp_cli.console import cli_errors, print_json, stdout
 
 
 def planners_command(
+    settings: Annotated[bool, typer.Option("--settings", "-s", help="Also list each planner's settings.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")] = False,
 ) -> None:
-    """List the motion planners that --planner accepts."""
+    """List the motion planners that --planner accepts (tamp's own and OMPL's built-ins)."""
     with cli_errors():
         infos = _list()
         if as_json:
             print_json(infos)
             return
         out = stdout()
-        if not infos:
-            out.print("no motion planners are registered yet")
-            return
         width = max(len(i["name"]) for i in infos)
         for info in infos:
             out.print(f"{info['name']:<{width}}  {info['kind']:<4}  {info['description']}")
+            if settings:
+                for p in info["params"]:
+                    within = f", within {p['range']}" if p["range"] != "None" else ""
+                    out.print(f"    --param {p['name']}=<{p['type']}>  default {p['default']}{within}: {p['doc']}")
 
 
-def _list() -> list[dict[str, str]]:
-    try:
-        from planners import list_planners
-    except ImportError:
-        return []
-    return [{"name": p.name, "kind": p.kind, "description": p.description} for p in list_planners()]
+def _list() -> list[dict[str, Any]]:
+    from planners import list_planners
+
+    return [
+        {
+            "name": p.name,
+            "kind": p.kind,
+            "description": p.description,
+            "params": [
+                {"name": q.name, "type": q.type, "default": q.default, "range": str(q.range), "doc": q.doc}
+                for q in p.params
+            ],
+        }
+        for p in list_planners()
+    ]
