@@ -171,8 +171,8 @@ def _fmt(value: Any, spec: str, scale: float = 1.0) -> str:
 
 
 def _render(result: BenchResult) -> None:
-    from rich.markup import escape
     from rich.table import Table
+    from rich.text import Text
 
     console = stdout()
     console.width = max(console.width, 40 + 24 * len(result.planners), 130)
@@ -181,7 +181,7 @@ def _render(result: BenchResult) -> None:
     groups = summary["groups"]
     cells = summary["results"]
     first = "distance" if summary["suite"] == "table" else "set"
-    table = Table(title=escape(f"Table I: mean raw path length [rad] and successful paths (seed {summary['seed']})"))
+    table = Table(title=Text(f"Table I: mean raw path length [rad] and successful paths (seed {summary['seed']})"))
     table.add_column(first)
     for p in planners:
         table.add_column(f"{p}\navg path", justify="right")

@@ -1,0 +1,150 @@
+"""The one library entry point of ``tamp bench``: validate a :class:`BenchConfig`, build the suite's
+experiments, run them, and write the outputs."""
+
+from __future__ import annotations
+
+import datetime
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tamp_cli.bench.execute import StopFlag, execute, stop_on_sigint
+from tamp_cli.bench.outputs import Written, check_writable, write_outputs
+from tamp_cli.bench.records import RunRecord
+from tamp_cli.bench.runner import SIMPLIFY_MODES, ExperimentOutcome, RunOptions
+from tamp_cli.bench.selection import resolve_planners
+from tamp_cli.bench.spec import BenchConfig, Experiment, PlannerSpec
+from tamp_cli.bench.suites import mbm_experiments, table_experiments
+from tamp_cli.bench.summary import summarize
+from tamp_cli.errors import InputError
+
+__all__ = ["BenchHooks", "BenchResult", "default_out_dir", "plan_bench", "run_bench"]
+
+
+@dataclass
+class BenchHooks:
+    """Callbacks for progress display (all optional; called in this process).
+
+    Attributes:
+        on_start: ``(total_runs, experiments)`` once the suite is built.
+        on_record: each finished run.
+        on_experiment: each finished experiment.
+    """
+
+    on_start: Callable[[int, int], None] | None = None
+    on_record: Callable[[RunRecord], None] | None = None
+    on_experiment: Callable[[ExperimentOutcome], None] | None = None
+
+
+@dataclass
+class BenchResult:
+    """A finished (or interrupted) benchmark.
+
+    Attributes:
+        records: every finished run, sorted by experiment, planner and trial.
+        summary: the ``summary.json`` document.
+        planners: planner labels in display order (the reference first).
+        out: the output folder; ``written`` what is in it.
+        total_runs: runs the benchmark was asked for; ``interrupted``: it stopped early (Ctrl-C).
+    """
+
+    records: list[RunRecord]
+    summary: dict[str, Any]
+    planners: list[str]
+    out: Path
+    written: Written
+    total_runs: int
+    interrupted: bool = False
+    experiments: list[str] = field(default_factory=list)
+
+
+def default_out_dir(suite: str, now: datetime.datetime | None = None) -> Path:
+    """``bench-out/<suite>-<YYYYmmdd-HHMMSS>`` in the current folder."""
+    stamp = (now or datetime.datetime.now()).strftime("%Y%m%d-%H%M%S")
+    return Path("bench-out") / f"{suite}-{stamp}"
+
+
+def _validate(config: BenchConfig, simplify: str) -> None:
+    if config.trials < 1:
+        raise InputError(f"--trials must be >= 1, got {config.trials}")
+    if config.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {config.workers}")
+    budget = config.budget
+    if not (math.isfinite(budget.time_limit_s) and budget.time_limit_s > 0):
+        raise InputError(f"--time-limit must be > 0 s, got {budget.time_limit_s:g}")
+    if budget.max_iterations is not None and budget.max_iterations < 1:
+        raise InputError(f"--max-iter must be >= 1, got {budget.max_iterations}")
+    if config.suite not in ("table", "mbm"):
+        raise InputError(f"--suite {config.suite!r}: valid: mbm, table")
+    if config.suite == "table" and not config.distances:
+        raise InputError("--distances: give at least one distance")
+    if config.max_problems is not None and config.max_problems < 1:
+        raise InputError(f"--problems must be >= 1, got {config.max_problems}")
+    if simplify not in SIMPLIFY_MODES:
+        raise InputError(f"--simplify {simplify!r}: valid: {', '.join(SIMPLIFY_MODES)}")
+
+
+def plan_bench(config: BenchConfig) -> tuple[list[PlannerSpec], list[Experiment]]:
+    """The planner configurations and the experiments of ``config``, without running anything.
+
+    Raises:
+        InputError: (and subclasses) an unknown planner, a bad parameter, an unreachable distance, a missing
+            or unsupported input file.
+    """
+    planners = resolve_planners(config.planners, params=config.params, ablate=config.ablate)
+    experiments = table_experiments(config) if config.suite == "table" else mbm_experiments(config)
+    return planners, experiments
+
+
+def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResult:
+    """Run the benchmark described by ``config`` and write its outputs into ``config.out``.
+
+    Ctrl-C (SIGINT, main thread) stops it early: finished runs are kept and written, and the result says
+    ``interrupted``.
+
+    Raises:
+        InputError: bad input (exit code 2); OutputError: the output folder cannot be written (exit code 3).
+    """
+    simplify = config.simplify
+    _validate(config, simplify)
+    hooks = hooks or BenchHooks()
+    out = check_writable(config.out)
+    planners, experiments = plan_bench(config)
+    total = sum(len(e.queries) for e in experiments) * len(planners)
+    if hooks.on_start is not None:
+        hooks.on_start(total, len(experiments))
+    options = RunOptions(config.seed, config.budget, config.check_simplified, simplify)
+    flag = StopFlag()
+    with stop_on_sigint(flag):
+        execution = execute(experiments, planners, options, workers=config.workers, scheduler=config.scheduler,
+                            stop=flag, on_record=hooks.on_record, on_experiment=hooks.on_experiment)
+    labels = [p.label for p in planners]
+    rank = {label: i for i, label in enumerate(labels)}
+    order = {e.key: i for i, e in enumerate(experiments)}
+    records = sorted((r for o in execution.outcomes.values() for r in o.records),
+                     key=lambda r: (order[r.experiment], rank[r.planner], r.trial))
+    logs = {e.key: o.log_text for e in experiments
+            if (o := execution.outcomes.get(e.key)) is not None and o.log_text is not None}
+    summary = summarize(records, labels, _meta(config, simplify, total, execution.interrupted, planners))
+    written = write_outputs(out, records, summary, labels, logs)
+    return BenchResult(records, summary, labels, out, written, total, execution.interrupted,
+                       [e.key for e in experiments])
+
+
+def _meta(config: BenchConfig, simplify: str, total: int, interrupted: bool,
+          planners: list[PlannerSpec]) -> dict[str, Any]:
+    return {
+        "suite": config.suite,
+        "seed": config.seed,
+        "trials": config.trials,
+        "time_limit_s": config.budget.time_limit_s,
+        "max_iterations": config.budget.max_iterations,
+        "distances": list(config.distances) if config.suite == "table" else None,
+        "simplify": simplify,
+        "requested_runs": total,
+        "interrupted": interrupted,
+        "planner_params": {p.label: dict(p.params) for p in planners},
+        "length_reported_in_table": "raw",
+    }

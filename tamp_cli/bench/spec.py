@@ -1,0 +1,171 @@
+"""Plain, picklable descriptions of a benchmark: what to run (experiments and their queries), with which
+planners, under which budget, and the deterministic per-run seed.
+
+Nothing here imports OMPL or PyBullet, so these values travel to worker processes and Dask workers as is.
+Units: joint-space lengths and distances in radians (L2 over the 7 arm joints), times in seconds.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_cli.geometry import WorldSpec
+
+__all__ = [
+    "DEFAULT_DISTANCES",
+    "PAPER_DISTANCES",
+    "PAPER_MAX_ITERATIONS",
+    "REFERENCE_PLANNER",
+    "BenchConfig",
+    "Budget",
+    "Experiment",
+    "PlannerSpec",
+    "Query",
+    "Suite",
+    "run_seed",
+]
+
+FloatArray = NDArray[np.float64]
+Suite = Literal["table", "mbm"]
+
+#: Start-goal distances of the source paper's Table I [rad].
+PAPER_DISTANCES: tuple[float, ...] = (3.13, 3.16, 3.20, 3.23, 3.27, 3.31, 3.35)
+#: The default sweep: the paper's distances plus longer ones that valid pairs in the table scene still
+#: reach easily (see docs/benchmark.md, "Distances").
+DEFAULT_DISTANCES: tuple[float, ...] = (*PAPER_DISTANCES, 4.0, 5.0, 6.0)
+#: The paper's iteration budget per run.
+PAPER_MAX_ITERATIONS = 1000
+#: OMPL's C++ RRTConnect: always benchmarked, the reference column of every ratio.
+REFERENCE_PLANNER = "ompl.RRTConnect"
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One benchmarked planner configuration.
+
+    Attributes:
+        label: the name in every output (``psbirrt``, ``psbirrt-no_theta_cut``, ``ompl.RRTConnect``); also
+            the OMPL planner name, so the Benchmark log calls it ``geometric_<label>``.
+        registry_name: the name in :mod:`planners`' registry.
+        params: planner parameters (``name -> value`` strings, as ``--param`` gives them).
+        tamp: True for tamp's numpy planners (they take an iteration budget and report statistics).
+    """
+
+    label: str
+    registry_name: str
+    params: tuple[tuple[str, str], ...] = ()
+    tamp: bool = True
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Per-run budget: a run stops at whichever limit comes first.
+
+    Attributes:
+        time_limit_s: wall-clock limit of one solve [s] (``ompl.tools.Benchmark``'s ``maxTime``).
+        max_iterations: iteration budget of tamp planners; None = time only. OMPL's built-in planners take
+            no iteration budget, so they are bounded by the time limit alone.
+    """
+
+    time_limit_s: float = 5.0
+    max_iterations: int | None = PAPER_MAX_ITERATIONS
+
+
+@dataclass(frozen=True, eq=False)
+class Query:
+    """One start-goal pair of an experiment.
+
+    Attributes:
+        problem: the problem's name (``d=3.13`` for the table suite, ``box_panda/0007`` for MBM).
+        trial: the index of the run within the experiment (the pair index for the table suite).
+        start / goal: (7,) joint configurations [rad].
+    """
+
+    problem: str
+    trial: int
+    start: FloatArray
+    goal: FloatArray
+
+    @property
+    def distance(self) -> float:
+        """L2 joint-space distance between start and goal [rad]."""
+        return float(np.linalg.norm(self.goal - self.start))
+
+
+@dataclass(frozen=True, eq=False)
+class Experiment:
+    """What one ``ompl.tools.Benchmark`` experiment runs: every planner on every query, in one world.
+
+    Attributes:
+        key: a unique, file-name-safe identifier (``table-d3.13``, ``mbm-box_panda-0007``).
+        suite: ``table`` or ``mbm``.
+        group: what results are grouped by: the distance label (``3.13``) or the MBM set name.
+        name: the OMPL experiment name (no spaces: the statistics script keeps only the last word).
+        world_spec: the picklable scene; each worker builds (and caches) its own PyBullet world from it.
+        queries: the start-goal pairs, fed to successive runs of each planner.
+        distance: the requested start-goal distance [rad] (table suite), else None.
+        parameters: OMPL experiment parameters ``(name, sql_type, value)``.
+    """
+
+    key: str
+    suite: Suite
+    group: str
+    name: str
+    world_spec: WorldSpec
+    queries: tuple[Query, ...]
+    distance: float | None = None
+    parameters: tuple[tuple[str, str, str], ...] = ()
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """Everything ``tamp bench`` was asked to do (validated by :func:`tamp_cli.bench.api.run_bench`).
+
+    Attributes:
+        suite: ``table`` or ``mbm``.
+        planners: planner names (registry names, or ``all``); the reference is added automatically.
+        params: ``planner:name=value`` strings (``--param``).
+        ablate: also run each tamp planner with each of its mechanisms switched off.
+        scenario: scene of the table suite (default ``scenarios/table_cleaning.yaml``).
+        mbm_path: a MotionBenchMaker set folder, or a folder of sets.
+        distances: start-goal distances of the table suite [rad].
+        trials: pairs per distance (table) or runs per problem (MBM).
+        max_problems: MBM problems per set (first N), None = all.
+        seed: the benchmark seed: same seed, same pairs and same per-run seeds.
+        budget: the per-run budget.
+        workers: local worker processes (1 = in this process).
+        scheduler: a Dask scheduler address; runs go to that cluster instead.
+        out: output folder.
+        check_simplified: also re-check simplified paths with the independent validator.
+        simplify: ``light`` or ``max`` (see :class:`tamp_cli.bench.runner.RunOptions`).
+    """
+
+    suite: Suite = "table"
+    planners: tuple[str, ...] = ()
+    params: tuple[str, ...] = ()
+    ablate: bool = False
+    scenario: Path | None = None
+    mbm_path: Path | None = None
+    distances: tuple[float, ...] = DEFAULT_DISTANCES
+    trials: int = 100
+    max_problems: int | None = None
+    seed: int = 0
+    budget: Budget = field(default_factory=Budget)
+    workers: int = 1
+    scheduler: str | None = None
+    out: Path = Path("bench-out")
+    check_simplified: bool = False
+    simplify: str = "light"
+
+
+def run_seed(seed: int, planner: str, problem: str, trial: int) -> int:
+    """The seed of one run, a pure function of ``(seed, planner, problem, trial)`` in [0, 2^31 - 2], so a
+    run gets the same seed whichever worker runs it and whatever else is benchmarked."""
+    digest = hashlib.blake2b(f"{seed}|{planner}|{problem}|{trial}".encode(), digest_size=8).digest()
+    return int.from_bytes(digest, "little") % (2**31 - 1)

@@ -1,0 +1,83 @@
+"""Per-process PyBullet worlds for benchmark workers, and the two checkers a benchmark run needs.
+
+PyBullet clients cannot be pickled, so a worker builds a :class:`~tamp_cli.world.world.World` from the
+picklable :class:`~tamp_cli.geometry.WorldSpec` the first time it sees it and keeps it for later
+experiments in the same scene (a few scenes at most; the oldest is closed).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tamp_cli.geometry import WorldSpec
+
+if TYPE_CHECKING:
+    from tamp_cli.world.collision import CollisionChecker
+    from tamp_cli.world.world import World
+
+__all__ = ["CACHE_SIZE", "TimedValidity", "cached_world", "close_worlds"]
+
+FloatArray = NDArray[np.float64]
+#: Worlds kept per process.
+CACHE_SIZE = 4
+_CACHE: OrderedDict[WorldSpec, tuple[World, CollisionChecker]] = OrderedDict()
+
+
+def cached_world(spec: WorldSpec) -> tuple[World, CollisionChecker]:
+    """This process's world and collision checker (0.01 rad edges) for ``spec``, built on first use."""
+    from tamp_cli.world.collision import CollisionChecker
+    from tamp_cli.world.world import World
+
+    hit = _CACHE.get(spec)
+    if hit is not None:
+        _CACHE.move_to_end(spec)
+        return hit
+    world = World(spec)
+    entry = (world, CollisionChecker(world))
+    _CACHE[spec] = entry
+    while len(_CACHE) > CACHE_SIZE:
+        _, (old, _) = _CACHE.popitem(last=False)
+        old.close()
+    return entry
+
+
+def close_worlds() -> None:
+    """Close every cached world of this process."""
+    while _CACHE:
+        _, (world, _) = _CACHE.popitem()
+        world.close()
+
+
+class TimedValidity:
+    """The validity checker OMPL sees (``SimpleSetup``, OMPL's planners, ``Benchmark``'s path checks): the
+    collision checker's bounds and resolution, with the duration of every state check kept since the last
+    :meth:`reset`, so a run's checks can be split into the planner's and ``Benchmark``'s own.
+
+    Attributes:
+        lower / upper: the checker's inclusive joint bounds [rad].
+        resolution: the checker's edge resolution [rad].
+        durations: wall time of each ``is_valid`` call since :meth:`reset` [s], in call order.
+    """
+
+    def __init__(self, checker: CollisionChecker) -> None:
+        self._checker = checker
+        self.lower: FloatArray = checker.lower
+        self.upper: FloatArray = checker.upper
+        self.resolution = checker.resolution
+        self.durations: list[float] = []
+
+    def reset(self) -> None:
+        """Forget the recorded durations (called before each run)."""
+        self.durations = []
+
+    def is_valid(self, q: FloatArray) -> bool:
+        """The collision checker's verdict on ``q`` (7,) [rad], timed."""
+        t0 = time.perf_counter()
+        ok = self._checker.is_valid(q)
+        self.durations.append(time.perf_counter() - t0)
+        return ok
