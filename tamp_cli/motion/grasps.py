@@ -190,12 +190,25 @@ def yaw_rotated(quat: Quat, dyaw: float) -> Quat:
     return (q[0], q[1], q[2], q[3])
 
 
+def inverse(t: tuple[Vec3, Quat]) -> tuple[Vec3, Quat]:
+    """The inverse of a rigid transform."""
+    pos, quat = pybullet.invertTransform(t[0], t[1])
+    return (pos[0], pos[1], pos[2]), (quat[0], quat[1], quat[2], quat[3])
+
+
+def yaw_of(quat: Quat) -> float:
+    """Rotation about z [rad] of an (upright) orientation."""
+    return float(pybullet.getEulerFromQuaternion(quat)[2])
+
+
 __all__ = [
     "Grasp",
     "compose",
     "grasp_candidates",
+    "inverse",
     "pose_above",
     "relative_transform",
     "top_down_quat",
+    "yaw_of",
     "yaw_rotated",
 ]
