@@ -17,7 +17,7 @@ def _import_quietly() -> None:
     try:
         saved = [os.dup(1), os.dup(2)]
     except OSError:  # no usable file descriptors (embedded interpreters): accept the banner
-        import pybullet  # noqa: F401
+        import pybullet
 
         return
     devnull = os.open(os.devnull, os.O_WRONLY)

@@ -16,7 +16,7 @@ from typing import Any
 import typer
 from rich.console import Console
 
-from tamp_cli.errors import EXIT_INTERNAL, EXIT_INTERRUPTED, TampError
+from tamp_cli.errors import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, TampError
 
 
 def stdout() -> Console:
@@ -64,6 +64,11 @@ def cli_errors() -> Iterator[None]:
         if debug_enabled():
             raise
         raise abort(exc.message, exc.exit_code) from None
+    except _planner_errors() as exc:  # bad planner name or setting, raised by the planners library
+        if debug_enabled():
+            raise
+        # args[0], not str(): some are KeyErrors, whose str() wraps the message in quotes.
+        raise abort(str(exc.args[0]) if exc.args else str(exc), EXIT_BAD_INPUT) from None
     except KeyboardInterrupt:
         if debug_enabled():
             raise
@@ -77,3 +82,10 @@ def cli_errors() -> Iterator[None]:
             f"internal error: {type(exc).__name__}: {exc} (run with TAMP_DEBUG=1 for the traceback)",
             EXIT_INTERNAL,
         ) from None
+
+
+def _planner_errors() -> tuple[type[BaseException], ...]:
+    """The planners package's user-facing error types (it does not depend on tamp_cli)."""
+    from planners.errors import PlannerError
+
+    return (PlannerError,)

@@ -70,6 +70,9 @@ def plan_command(
             raise UnknownNameError(
                 f"unknown planner {options.planner!r}; {did_you_mean(options.planner, planner_names())}"
             )
+        from tamp_cli.motion.ompl_query import check_planner_params
+
+        check_planner_params(options.planner, options.params)  # a bad --param fails now, not mid-run
         view = _TerminalView(enabled=not as_json)
         report = run_scenario(loaded, options, scenario_file=str(scenario), on_event=view.on_event)
         if as_json:
@@ -113,6 +116,8 @@ class _TerminalView:
         elif kind == "replan":
             added = f"; added {', '.join(data['added'])}" if data["added"] else ""
             self.out.print(f"replanning: {data['reason']}{added}")
+        elif kind == "fault":
+            self.out.print(f"  injected fault: {data['object']} slipped out of the gripper during {data['action']}")
         elif kind == "goal":
             mark = "verified" if data.passed else "NOT verified"
             self.out.print(f"  goal {data.goal:<24} {mark}: {data.message}")

@@ -98,6 +98,21 @@ def build_setup(checker: Any) -> Any:
     return setup
 
 
+def check_planner_params(planner: str, params: Mapping[str, Any] | None) -> None:
+    """Raise now if ``planner`` rejects ``params`` (unknown name or value out of range).
+
+    The planner is built once on a throwaway 7-D space, exactly as a motion query would build it.
+    """
+
+    from planners import FunctionChecker, make_planner
+    from tamp_cli.world.robot import arm_bounds
+
+    lower, upper = arm_bounds()
+    checker = FunctionChecker(lambda q: True, np.asarray(lower), np.asarray(upper))
+    setup = build_setup(checker)
+    make_planner(planner, setup.getSpaceInformation(), params, checker=checker, seed=0)
+
+
 def plan_motion(
     checker: Any,
     start: FloatArray,
@@ -123,6 +138,7 @@ def plan_motion(
     from ompl import util as ou
 
     from planners import make_planner
+    from planners.registry import set_ompl_seed
 
     ou.setLogLevel(ou.LOG_WARN)
     checks_before = int(checker.n_state_checks)
@@ -132,6 +148,9 @@ def plan_motion(
             why = describe_collision(q) if describe_collision else "in collision or out of joint limits"
             return MotionResult(status, name, message=f"{label} configuration is invalid: {why}")
 
+    # OMPL's PathSimplifier draws from OMPL's process-wide generator; seed it for every planner (the
+    # registry does so for OMPL's built-ins), or the simplified path would depend on the clock.
+    set_ompl_seed(seed)
     setup = build_setup(checker)
     si = setup.getSpaceInformation()
     space = setup.getStateSpace()

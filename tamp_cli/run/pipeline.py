@@ -18,6 +18,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from tamp_cli.atomic import ensure_dir
 from tamp_cli.errors import NoPlanError
 from tamp_cli.execution.executor import PhysicsExecutor
 from tamp_cli.execution.results import SegmentOutcome
@@ -53,6 +54,8 @@ def run_scenario(
     ``message``); the caller decides the exit code. Bad input (unknown planner, bad parameter) raises.
     """
     emit = on_event or (lambda _kind, _data: None)
+    if options.out_dir is not None:
+        ensure_dir(options.out_dir)  # an unwritable output folder fails before any planning
     report = RunReport(scenario.name, scenario_file, options.seed, _options_dict(options))
     executed: list[Segment] = []
     planning = World.from_scenario(scenario)
@@ -61,6 +64,10 @@ def run_scenario(
     try:
         runner = _Runner(scenario, options, planning, execution, report, executed, emit)
         runner.run()
+    except BaseException as exc:
+        report.status = "failed"
+        report.message = f"interrupted by {type(exc).__name__}: {exc}"
+        raise
     finally:
         try:
             write_outputs(

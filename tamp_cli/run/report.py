@@ -109,15 +109,17 @@ def write_report(path: Path, report: RunReport) -> Path:
 
 def write_trajectory(path: Path, scenario: str, executed: list[Segment]) -> Path:
     """Write trajectory.json atomically: the executed segments in order, grouped by action."""
-    actions: dict[str, dict[str, Any]] = {}
+    # One entry per run of consecutive segments of one step: indices restart after a replan, and a step
+    # executed twice (a re-pick) must appear twice, in execution order.
+    actions: list[dict[str, Any]] = []
     for seg in executed:
-        key = f"{seg.action_index}:{seg.action}"
-        entry = actions.setdefault(key, {"index": seg.action_index, "action": seg.action, "segments": []})
-        entry["segments"].append(segment_dict(seg))
+        if not actions or (actions[-1]["index"], actions[-1]["action"]) != (seg.action_index, seg.action):
+            actions.append({"index": seg.action_index, "action": seg.action, "segments": []})
+        actions[-1]["segments"].append(segment_dict(seg))
     payload = {
         "scenario": scenario,
         "joint_names": [f"panda_joint{i}" for i in range(1, 8)],
         "units": "rad",
-        "actions": list(actions.values()),
+        "actions": actions,
     }
     return write_json(path, payload)

@@ -1,0 +1,63 @@
+"""The output files' contracts: trajectory.json in execution order, report.json documented field by field."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tamp_cli.execution.contacts import ContactEvent
+from tamp_cli.motion.trajectory import Segment, SegmentKind
+from tamp_cli.run.report import write_trajectory
+from tests.conftest import PAPER_SCENARIO, REPO
+from tests.run.conftest import PlanRunner
+
+OUTPUTS_DOC = REPO / "docs" / "outputs.md"
+
+
+def segment(index: int, action: str, label: str, value: float) -> Segment:
+    return Segment(index, action, label, SegmentKind.FREE, np.full((2, 7), value))
+
+
+def test_trajectory_keeps_the_execution_order_when_a_replan_repeats_steps(tmp_path: Path) -> None:
+    # place(a) diverged (a missed the bin), and the new plan starts with the same two steps again.
+    executed = [
+        segment(0, "pick(a)", "lift", 0.1),
+        segment(1, "place(a)", "transfer", 0.2),
+        segment(0, "pick(a)", "lift", 0.3),
+        segment(1, "place(a)", "transfer", 0.4),
+        segment(2, "home", "return home", 0.5),
+    ]
+    data = json.loads(write_trajectory(tmp_path / "trajectory.json", "s", executed).read_text())
+    steps = [(a["index"], a["action"], [s["waypoints_rad"][0][0] for s in a["segments"]]) for a in data["actions"]]
+    assert steps == [
+        (0, "pick(a)", [0.1]),
+        (1, "place(a)", [0.2]),
+        (0, "pick(a)", [0.3]),
+        (1, "place(a)", [0.4]),
+        (2, "home", [0.5]),
+    ]
+
+
+def keys(value: Any, found: set[str]) -> set[str]:
+    if isinstance(value, dict):
+        for k, v in value.items():
+            found.add(k)
+            if k not in ("times_s", "versions", "outputs", "options", "where_after"):  # keys are data there
+                keys(v, found)
+    elif isinstance(value, list):
+        for v in value:
+            keys(v, found)
+    return found
+
+
+def test_every_report_field_is_documented(plan_run: PlanRunner) -> None:
+    report = plan_run(PAPER_SCENARIO).json("report.json")
+    fields = keys(report, set()) | {f.name for f in dataclasses.fields(ContactEvent)}
+    fields |= set(report["times_s"]) | set(report["options"]) | set(report["outputs"]) | {"recording", "error"}
+    documented = set(re.findall(r"`([a-z_]+)`", OUTPUTS_DOC.read_text(encoding="utf-8")))
+    assert sorted(fields - documented) == []
