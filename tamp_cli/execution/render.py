@@ -122,7 +122,7 @@ class Recorder:
     """Collects small frames during execution and writes an animation.
 
     Pass it as ``on_frame`` to :meth:`~tamp_cli.execution.executor.PhysicsExecutor.execute`: it
-    captures one frame every ``every_steps`` physics steps (default 16: 15 frames per simulated
+    captures one frame every ``every_steps`` physics steps (default 24: 10 frames per simulated
     second at 240 Hz). When ``max_frames`` is reached it drops every other frame and halves its rate,
     so memory stays bounded and the animation still spans the whole run.
 
