@@ -14,11 +14,21 @@ distance 10 µm: see :data:`~tamp_cli.world.collision.CLOSEST_QUERY_M`), pair by
 
 Edges are checked in order, every ``resolution`` (0.005 rad by default: twice as fine as the
 planners' 0.01 rad edge check).
+
+By default a sound prefilter (:mod:`.prefilter`) skips the queries whose pair it proves to be more
+than 5 mm apart at a state, from bounding volumes that contain the geometry (:mod:`.bounds`), distance
+tables of link pairs that only two joints move (:mod:`.pairtable`) and distances that cannot change
+(the fixed base against obstacles, ``panda_link7`` against the held object), measured once per re-check.
+Whole-robot queries are split into one query per link for it: the same pairs, tolerances and points.
+Every other query runs as without it, so the verdict, the failing state and pair, the distance and the
+state count are those of ``prefilter=False`` (about 6-15x slower; ``tests/world/test_validate.py`` and
+``benchmarks/validate_speed.py --verify`` compare the two).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +36,7 @@ import pybullet
 
 from tamp_cli.world import pb, robot
 from tamp_cli.world.collision import CLOSEST_QUERY_M, DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M
+from tamp_cli.world.prefilter import QueryKey, plan_for
 from tamp_cli.world.world import World
 
 #: Default state spacing of the re-check [rad, L2].
@@ -70,7 +81,10 @@ class _Query:
     its distance is below minus the tolerance of its link on A (``base_tolerance`` for the base).
     """
 
-    __slots__ = ("base_tolerance", "body_a", "body_b", "kwargs", "name_a", "name_b", "skip_links_a", "tolerance")
+    __slots__ = (
+        "base_tolerance", "body_a", "body_b", "kwargs", "link_a", "link_b", "name_a", "name_b", "skip_links_a",
+        "tolerance",
+    )
 
     def __init__(
         self,
@@ -86,6 +100,7 @@ class _Query:
         skip_links_a: frozenset[int] = frozenset(),
     ) -> None:
         self.body_a, self.body_b = body_a, body_b
+        self.link_a, self.link_b = link_a, link_b
         self.kwargs: dict[str, int] = {}
         if link_a is not None:
             self.kwargs["linkIndexA"] = link_a
@@ -95,6 +110,17 @@ class _Query:
         self.tolerance = tolerance
         self.base_tolerance = tolerance if base_tolerance is None else base_tolerance
         self.skip_links_a = skip_links_a
+
+    def for_link(self, link: int) -> _Query:
+        """The same query restricted to link ``link`` of body A."""
+        return _Query(self.body_a, self.body_b, link_a=link, link_b=self.link_b, name_a=self.name_a,
+                      name_b=self.name_b, tolerance=self.tolerance, base_tolerance=self.base_tolerance,
+                      skip_links_a=self.skip_links_a)
+
+    @property
+    def key(self) -> QueryKey:
+        """(body_a, link_a, body_b, link_b); a link of None means all links."""
+        return (self.body_a, self.link_a, self.body_b, self.link_b)
 
     def collision(self, client: int) -> tuple[tuple[str, str], float] | None:
         """The deepest counting penetration of this query, or None."""
@@ -166,6 +192,9 @@ def _first(client: int, queries: list[_Query]) -> tuple[tuple[str, str], float] 
     return None
 
 
+Hit = tuple[tuple[str, str], float]
+
+
 def validate_path(
     world: World,
     path: np.ndarray,
@@ -173,8 +202,14 @@ def validate_path(
     *,
     tolerance_m: float = DEFAULT_TOLERANCE_M,
     base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+    prefilter: bool = True,
 ) -> PathCheck:
     """Re-check a path (N, 7) [rad] state by state; the world is left at the path's last state checked.
+
+    With ``prefilter`` (the default), a query is skipped at a state only when bounding volumes prove its
+    pair farther apart than :data:`~tamp_cli.world.bounds.PREFILTER_MARGIN_M` (see :mod:`.prefilter`);
+    the verdict, the failing state and pair and the state count are those of ``prefilter=False``, which
+    runs every query at every state.
 
     Raises:
         ValueError: ``path`` is not an (N, 7) array with N >= 1, or ``resolution`` is not positive.
@@ -185,26 +220,20 @@ def validate_path(
     if not resolution > 0:
         raise ValueError(f"`resolution` must be > 0 rad; got {resolution}")
     queries = _relevant_queries(world, tolerance_m, base_tolerance_m)
+    if prefilter and _n_states(path, resolution) > _PLAIN_MAX_STATES:
+        return _validate_prefiltered(world, path, resolution, queries)
     lower, upper = world.lower, world.upper
     n_states = 0
 
     def check(q: np.ndarray, edge: int) -> PathCheck | None:
         nonlocal n_states
         n_states += 1
-        # Inclusive bounds, with slack for the last bit of interpolation round-off at a bound.
-        out = (q < lower - BOUND_SLACK_RAD) | (q > upper + BOUND_SLACK_RAD)
-        if np.any(out):
-            bad = int(np.argmax(out))
-            return PathCheck(False, n_states, edge, q.copy(), None, None,
-                             f"edge {edge}: joint {bad + 1} = {q[bad]:.4f} rad is outside "
-                             f"[{lower[bad]:.4f}, {upper[bad]:.4f}]")
+        bounds = _bounds_failure(q, lower, upper, edge, n_states)
+        if bounds is not None:
+            return bounds
         world.set_joints(q)
         hit = _first(world.client, queries)
-        if hit is None:
-            return None
-        (a, b), d = hit
-        return PathCheck(False, n_states, edge, q.copy(), (a, b), d,
-                         f"edge {edge}: {a} vs {b} penetrate by {-d * 1000:.2f} mm")
+        return None if hit is None else _collision_failure(q, edge, n_states, hit)
 
     failure = check(path[0], -1)
     if failure is not None:
@@ -217,3 +246,130 @@ def validate_path(
             if failure is not None:
                 return failure
     return PathCheck(True, n_states)
+
+
+def _out_of_bounds(qs: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    # Inclusive bounds, with slack for the last bit of interpolation round-off at a bound.
+    out: np.ndarray = (qs < lower - BOUND_SLACK_RAD) | (qs > upper + BOUND_SLACK_RAD)
+    return out
+
+
+def _bounds_failure(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, edge: int, n_states: int) -> PathCheck | None:
+    out = _out_of_bounds(q, lower, upper)
+    if not np.any(out):
+        return None
+    bad = int(np.argmax(out))
+    return PathCheck(False, n_states, edge, q.copy(), None, None,
+                     f"edge {edge}: joint {bad + 1} = {q[bad]:.4f} rad is outside "
+                     f"[{lower[bad]:.4f}, {upper[bad]:.4f}]")
+
+
+def _collision_failure(q: np.ndarray, edge: int, n_states: int, hit: Hit) -> PathCheck:
+    (a, b), d = hit
+    return PathCheck(False, n_states, edge, q.copy(), (a, b), d,
+                     f"edge {edge}: {a} vs {b} penetrate by {-d * 1000:.2f} mm")
+
+
+# ------------------------------------------------------------------------------------- prefiltered
+#: States per batch of the prefilter: the first batches are small (a colliding path often fails early).
+_FIRST_BATCH, _LARGEST_BATCH = 16, 512
+#: Paths of at most this many states are checked without the prefilter: setting it up (about 0.5 ms)
+#: costs more than it saves on them. The verdict is the same either way.
+_PLAIN_MAX_STATES = 4
+
+
+def _n_states(path: np.ndarray, resolution: float) -> int:
+    """About how many states the re-check visits on ``path`` (exactly, up to rounding at step multiples)."""
+    lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    return 1 + int(np.maximum(1, np.ceil(lengths / resolution)).sum())
+
+
+def _split(world: World, queries: list[_Query]) -> list[tuple[int, _Query]]:
+    """Every query as (index of the query, query), whole-robot queries split into one per link.
+
+    Links come in ascending index order (the base first), the order in which a whole-robot query
+    reports its points, so the deepest point and its ties come out as in the whole-robot query.
+    """
+    out: list[tuple[int, _Query]] = []
+    for i, query in enumerate(queries):
+        if query.body_a == world.robot and query.link_a is None:
+            out += [(i, query.for_link(link)) for link in world.geometric_links if link not in query.skip_links_a]
+        else:
+            out.append((i, query))
+    return out
+
+
+def _batches(path: np.ndarray, resolution: float) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """The states of :func:`validate_path` in order, bit for bit, as batches (states (m, 7), edge (m,))."""
+    yield path[:1], np.array([-1])
+    size = _FIRST_BATCH
+    states: list[np.ndarray] = []
+    edges: list[np.ndarray] = []
+    count = 0
+    for i in range(path.shape[0] - 1):
+        q_a, q_b = path[i], path[i + 1]
+        n = max(1, math.ceil(float(np.linalg.norm(q_b - q_a)) / resolution))
+        for start in range(1, n + 1, _LARGEST_BATCH):
+            k = np.arange(start, min(start + _LARGEST_BATCH, n + 1))
+            states.append(q_a + (q_b - q_a) * (k / n)[:, None])
+            edges.append(np.full(len(k), i))
+            count += len(k)
+            if count >= size:
+                yield np.concatenate(states), np.concatenate(edges)
+                states, edges, count = [], [], 0
+                size = min(2 * size, _LARGEST_BATCH)
+    if count:
+        yield np.concatenate(states), np.concatenate(edges)
+
+
+def _validate_prefiltered(world: World, path: np.ndarray, resolution: float, queries: list[_Query]) -> PathCheck:
+    lower, upper = world.lower, world.upper
+    client = world.client
+    start_q = world.joints()
+    subs = _split(world, queries)
+    static: dict[int, Hit | None] = {}  # the fixed base against obstacles: the same at every state
+    held = world.attached.body if world.attached is not None else None
+    for j, (_, query) in enumerate(subs):
+        if query.body_a == world.robot and query.link_a == pb.BASE_LINK and query.body_b not in (world.robot, held):
+            static[j] = query.collision(client)
+    plan = plan_for(world, [q.key for _, q in subs], frozenset(j for j, hit in static.items() if hit is not None))
+    plan.prepare(path[0])
+    parents = [i for i, _ in subs]
+    n_states = 0
+    last_q = start_q  # the state the unfiltered check would leave the world at
+    for qs, edges in _batches(path, resolution):
+        out = _out_of_bounds(qs, lower, upper).any(axis=1)
+        n_ok = int(np.argmax(out)) if out.any() else len(qs)
+        if n_ok:
+            needed = plan.needed(qs[:n_ok])
+            for k in np.flatnonzero(needed.any(axis=1)):
+                world.set_joints(qs[k])
+                hit = _first_of(client, subs, parents, static, np.flatnonzero(needed[k]))
+                if hit is not None:
+                    return _collision_failure(qs[k], int(edges[k]), n_states + int(k) + 1, hit)
+            last_q = qs[n_ok - 1]
+        n_states += n_ok
+        if n_ok < len(qs):
+            world.set_joints(last_q)
+            failure = _bounds_failure(qs[n_ok], lower, upper, int(edges[n_ok]), n_states + 1)
+            assert failure is not None
+            return failure
+    world.set_joints(last_q)
+    return PathCheck(True, n_states)
+
+
+def _first_of(client: int, subs: list[tuple[int, _Query]], parents: list[int], static: dict[int, Hit | None],
+              indices: np.ndarray) -> Hit | None:
+    """The reference verdict from the needed sub-queries ``indices`` (ascending): the deepest hit of the
+    first query with a hit (skipped sub-queries cannot hit)."""
+    worst: Hit | None = None
+    current = -1
+    for j in indices.tolist():
+        if parents[j] != current:
+            if worst is not None:
+                return worst
+            current = parents[j]
+        hit = static[j] if j in static else subs[j][1].collision(client)
+        if hit is not None and (worst is None or hit[1] < worst[1]):
+            worst = hit
+    return worst

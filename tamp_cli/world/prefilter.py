@@ -1,0 +1,377 @@
+"""Which ``getClosestPoints`` queries of the path re-check can be skipped, for many states at once.
+
+:func:`~tamp_cli.world.validate.validate_path` splits its queries into single robot links (plus the held
+object's). A query is skipped at a state only when a *lower bound* on its pair's distance exceeds
+:data:`~tamp_cli.world.bounds.PREFILTER_MARGIN_M` (5 mm): the geometry is then at least that far apart,
+cannot penetrate by more than the tolerance, and the query could not have reported a collision. The
+bounds, in metres, the cheapest first (a query stays needed only if every bound is at most the margin):
+
+* the fixed base against an obstacle: neither moves, so the query's answer is the same at every state;
+  the re-check runs it once and the prefilter only replays "always" (it collides) or "never";
+* a link fixed to the hand (``panda_link7``) against the held object: their relative pose is fixed, so
+  their distance is measured once at calibration (less 1 µm for numerical noise);
+* capsule against capsule (:mod:`.bounds`): the distance of their bounding balls (midpoint, radius plus
+  half length), first between the boxes the midpoints sweep over the whole batch of states, then
+  state by state; then the exact segment-segment distance minus both radii. That is the smallest of
+  the four endpoint-to-segment distances and, when the two lines' closest points fall inside both
+  segments, the distance between those (the distance is convex on the parameter square, so its
+  minimum is the interior critical point or lies on the boundary, i.e. at an endpoint of one
+  segment); every candidate is a distance between real points of the segments;
+* two links moved relative to each other by one or two arm joints only: the table bound of
+  :mod:`.pairtable` (measured distances on a grid, less a Lipschitz allowance);
+* capsule against obstacle: the bounding ball against the obstacle's world AABB (swept over the batch,
+  then per state), against each of its oriented boxes, then ``min_j dist(p_j, box) - radius - h`` with
+  ``p_j`` equally spaced along the segment and ``h`` half their spacing (distance to a box is
+  1-Lipschitz, and every point of the segment is within ``h`` of some ``p_j``).
+
+The link frames come from :class:`~tamp_cli.world.kinematics.Kinematics`, checked against PyBullet at
+the first state of every re-check (if it disagrees, nothing is skipped). :func:`plan_for` reuses a
+prefilter while the queries, the held object, the finger opening and every obstacle's pose and AABB
+are unchanged.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+import pybullet
+
+from tamp_cli.world import pb
+from tamp_cli.world.bounds import (
+    PREFILTER_MARGIN_M,
+    Boxes,
+    Capsule,
+    body_boxes,
+    held_capsule,
+    link_capsules,
+)
+from tamp_cli.world.kinematics import Kinematics
+from tamp_cli.world.pairtable import PairTable
+from tamp_cli.world.world import World
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+#: A query's (body_a, link_a, body_b, link_b); a link of None means every link of that body.
+QueryKey = tuple[int, int | None, int, int | None]
+
+#: Points per capsule segment in the refined capsule-vs-box bound.
+_SAMPLES = 8
+#: Search distance [m] when measuring a link fixed to the hand against the held object, and the
+#: allowance [m] for the numerical noise of measuring that constant distance at different poses.
+_RIGID_SEARCH_M, _RIGID_NOISE_M = 0.1, 1e-6
+
+
+def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
+    """Dot products of vectors stored coordinate-first: arrays (3, ...) -> (...)."""
+    result: FloatArray = (u * v).sum(axis=0)
+    return result
+
+
+def _point_segment(p: FloatArray, a: FloatArray, d: FloatArray, dd: FloatArray) -> FloatArray:
+    """Distance from points p to segments a + t d, t in [0, 1] (arrays (3, ...); ``dd`` = d . d)."""
+    t = np.clip(_dot(p - a, d) / np.where(dd > 0.0, dd, 1.0), 0.0, 1.0)  # d == 0 gives t = 0
+    diff = p - a - t * d
+    return np.sqrt(_dot(diff, diff))
+
+
+def segment_distance(a1: FloatArray, b1: FloatArray, a2: FloatArray, b2: FloatArray) -> FloatArray:
+    """Distance [m] between segments a1-b1 and a2-b2 (arrays (3, ...), coordinate first; see the module
+    docstring)."""
+    d1, d2 = b1 - a1, b2 - a2
+    e1, e2 = _dot(d1, d1), _dot(d2, d2)
+    best = np.minimum(
+        np.minimum(_point_segment(a1, a2, d2, e2), _point_segment(b1, a2, d2, e2)),
+        np.minimum(_point_segment(a2, a1, d1, e1), _point_segment(b2, a1, d1, e1)),
+    )
+    r = a1 - a2
+    b, c, f = _dot(d1, d2), _dot(d1, r), _dot(d2, r)
+    denom = e1 * e2 - b * b
+    good = denom > 1e-12 * e1 * e2
+    safe = np.where(good, denom, 1.0)
+    s = (b * f - c * e2) / safe
+    t = (e1 * f - b * c) / safe
+    inside = good & (s >= 0.0) & (s <= 1.0) & (t >= 0.0) & (t <= 1.0)
+    if np.any(inside):
+        diff = r + np.clip(s, 0.0, 1.0) * d1 - np.clip(t, 0.0, 1.0) * d2
+        best = np.where(inside, np.minimum(best, np.sqrt(_dot(diff, diff))), best)
+    return best
+
+
+def _centred_box_distance(p: FloatArray, half: FloatArray) -> FloatArray:
+    """Distance [m] from points p to boxes [-half, half] (broadcast arrays (3, ...))."""
+    gap = np.maximum(np.abs(p) - half, 0.0)
+    return np.sqrt(_dot(gap, gap))
+
+
+def _box_distance(p: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """Distance [m] from points p to axis-aligned boxes [lo, hi] (broadcast arrays (3, ...))."""
+    gap = np.maximum(np.maximum(lo - p, p - hi), 0.0)
+    return np.sqrt(_dot(gap, gap))
+
+
+class Prefilter:
+    """Decides, for batches of states, which of a fixed list of queries must really be run.
+
+    Args:
+        world: the world (its robot, held object and obstacles).
+        keys: the queries, in order (see :data:`QueryKey`); robot links are single links here.
+        static_hits: indices of queries that are known to collide at every state (they are always
+            needed); every other query whose two sides never move is known free (never needed).
+    """
+
+    def __init__(self, world: World, keys: Sequence[QueryKey], static_hits: frozenset[int]) -> None:
+        r = world.robot
+        held = world.attached.body if world.attached is not None else None
+        caps: list[Capsule | None] = []
+        frames: list[int] = []
+        cap_of: dict[tuple[int, int], int] = {}
+        links = link_capsules(world)
+
+        def capsule(body: int, link: int | None) -> int:
+            key = (body, -2 if link is None else link)
+            if key not in cap_of:
+                cap_of[key] = len(caps)
+                if body == r:  # a link in its frame (a whole robot is not bounded: never skipped)
+                    caps.append(links.get(link) if link is not None else None)
+                    frames.append(link + 1 if link is not None else 0)
+                else:  # the held object, in the hand frame
+                    caps.append(held_capsule(world) if body == held else None)
+                    frames.append(world.hand_link + 1)
+            return cap_of[key]
+
+        obstacle_of: dict[int, int] = {}
+        boxes: list[Boxes] = []
+        box_tests: list[tuple[int, int, int]] = []  # (query, capsule, obstacle)
+        pair_tests: list[tuple[int, int, int]] = []  # (query, capsule, capsule)
+        self.constant = np.full(len(keys), np.inf)  # lower bounds of queries decided up front
+        for j, (body_a, link_a, body_b, link_b) in enumerate(keys):
+            moving_b = body_b in (r, held)
+            if body_a == r and link_a == pb.BASE_LINK and not moving_b:
+                self.constant[j] = -np.inf if j in static_hits else np.inf
+            elif moving_b:
+                pair_tests.append((j, capsule(body_a, link_a), capsule(body_b, link_b)))
+            else:
+                if body_b not in obstacle_of:
+                    obstacle_of[body_b] = len(boxes)
+                    boxes.append(body_boxes(world, body_b))
+                box_tests.append((j, capsule(body_a, link_a), obstacle_of[body_b]))
+        self.n_queries = len(keys)
+        self.frames = np.array(frames, dtype=int)
+        bounded = [c if c is not None else Capsule(np.zeros(3), np.zeros(3), np.inf) for c in caps]
+        self.cap_a = np.array([c.a for c in bounded]).reshape(-1, 3)
+        self.cap_b = np.array([c.b for c in bounded]).reshape(-1, 3)
+        self.radius = np.array([c.radius for c in bounded], dtype=float)
+        self.half_length = np.linalg.norm(self.cap_b - self.cap_a, axis=1) / 2
+        # Boxes flattened, grouped by obstacle; each obstacle's AABB (far away if it has no geometry).
+        empty = Boxes(np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)))
+        self.box_centre = np.concatenate([g.centre for g in [empty, *boxes]])
+        self.box_rotation = np.concatenate([g.rotation for g in [empty, *boxes]])
+        self.box_half = np.concatenate([g.half for g in [empty, *boxes]])
+        self.box_count = np.array([len(g.centre) for g in boxes], dtype=int)
+        self.box_first = np.cumsum([0, *self.box_count[:-1]]).astype(int)
+        corners = [g.aabb() if len(g.centre) else (np.full((1, 3), 1e9), np.full((1, 3), 1e9)) for g in boxes]
+        self.obstacle_lo = np.array([lo.min(axis=0) for lo, _ in corners]).reshape(-1, 3)
+        self.obstacle_hi = np.array([hi.max(axis=0) for _, hi in corners]).reshape(-1, 3)
+        self.box_query = np.array([t[0] for t in box_tests], dtype=int)
+        self.box_cap = np.array([t[1] for t in box_tests], dtype=int)
+        self.box_obstacle = np.array([t[2] for t in box_tests], dtype=int)
+        self.pair_query = np.array([t[0] for t in pair_tests], dtype=int)
+        self.pair_i = np.array([t[1] for t in pair_tests], dtype=int)
+        self.pair_j = np.array([t[2] for t in pair_tests], dtype=int)
+        self.pair_radii = self.radius[self.pair_i] + self.radius[self.pair_j]
+        self.pair_reach = self.pair_radii + self.half_length[self.pair_i] + self.half_length[self.pair_j]
+        self.box_reach = self.radius[self.box_cap] + self.half_length[self.box_cap]
+        self._world_ref = weakref.ref(world)
+        self._caps = caps
+        # Self pairs moved by one or two arm joints only, and robot links fixed to the hand against the
+        # held object: their tables and distances are set up at calibration.
+        self.kinematics = Kinematics(world, frames)
+        self._table_pairs: list[tuple[int, int, int]] = []
+        self._rigid_pairs: list[tuple[int, int]] = []
+        for p, (j, _, _) in enumerate(pair_tests):
+            body_a, link_a, body_b, link_b = keys[j]
+            if body_a != r or link_a is None:
+                continue
+            if body_b == r and link_b is not None:
+                chain = self.kinematics.chain(link_a + 1, link_b + 1)
+                if chain is not None and 1 <= len(chain[1]) <= 2:
+                    self._table_pairs.append((p, link_a, link_b))
+            elif body_b == held:
+                chain = self.kinematics.chain(link_a + 1, world.hand_link + 1)
+                if chain is not None and not chain[1]:
+                    self._rigid_pairs.append((p, link_a))
+        self.tables: list[tuple[int, PairTable]] = []
+        self.pair_floor = np.full(len(pair_tests), -np.inf)  # state-independent lower bounds [m]
+
+    @property
+    def world(self) -> World:
+        """The world (held by a weak reference, so that caches keyed by the world can let it go)."""
+        world = self._world_ref()
+        if world is None:
+            raise RuntimeError("the world of this object has been garbage-collected")
+        return world
+
+    def prepare(self, q0: Sequence[float] | FloatArray) -> bool:
+        """Make the prefilter ready for a re-check starting at ``q0`` [rad]: check the calibrated chain at
+        ``q0`` and calibrate (:meth:`calibrate`) if it is not right there. False: nothing will be skipped.
+
+        Leaves the world posed at ``q0`` or at the chain's check configuration.
+        """
+        if self.kinematics.ok and self.kinematics.matches(q0):
+            return True
+        return self.calibrate(q0)
+
+    def calibrate(self, q0: Sequence[float] | FloatArray) -> bool:
+        """Calibrate the kinematics at ``q0`` (see :meth:`Kinematics.calibrate`), build the pair tables and
+        measure the rigid pairs; False (nothing will be skipped) if the kinematics do not check out."""
+        kin = self.kinematics
+        self.tables = []
+        self.pair_floor[:] = -np.inf
+        if not kin.calibrate(q0):
+            return False
+        for p, link_a, link_b in self._table_pairs:
+            chain = kin.chain(link_a + 1, link_b + 1)
+            assert chain is not None
+            distal, columns, reach = chain
+            cap = self._caps[self.pair_i[p]] if distal == link_a + 1 else self._caps[self.pair_j[p]]
+            if cap is not None:
+                rho = max(float(np.linalg.norm(cap.a)), float(np.linalg.norm(cap.b))) + cap.radius
+                self.tables.append((p, PairTable(self.world, link_a, link_b, columns, [x + rho for x in reach])))
+        w = self.world
+        for p, link in self._rigid_pairs:
+            assert w.attached is not None
+            # Fixed to the hand, like the held object: their distance is the same at every state.
+            points = pybullet.getClosestPoints(w.robot, w.attached.body, _RIGID_SEARCH_M, linkIndexA=link,
+                                               physicsClientId=w.client)
+            d = min([_RIGID_SEARCH_M, *(float(x[pb.CONTACT_DISTANCE]) for x in points)])
+            self.pair_floor[p] = d - _RIGID_NOISE_M
+        return True
+
+    def needed(self, qs: FloatArray) -> BoolArray:
+        """For states ``qs`` (n, 7) [rad]: True where query j must be run at state i, shape (n, n_queries)."""
+        n = len(qs)
+        if not self.kinematics.ok:
+            return np.ones((n, self.n_queries), dtype=bool)
+        lower = np.empty((n, self.n_queries))
+        lower[:] = self.constant
+        rot, org = self.kinematics.frames(qs)
+        rf, tf = rot[:, self.frames], np.moveaxis(org[:, self.frames], -1, 0)
+        a = np.einsum("nkij,kj->ink", rf, self.cap_a) + tf  # capsule ends (3, n, K)
+        b = np.einsum("nkij,kj->ink", rf, self.cap_b) + tf
+        mid = (a + b) / 2
+        swept = (mid.min(axis=1), mid.max(axis=1))  # the box each capsule's midpoint sweeps in the batch
+        if len(self.pair_query):
+            lower[:, self.pair_query] = self._pair_bounds(a, b, mid, swept, qs)
+        if len(self.box_query):
+            lower[:, self.box_query] = self._box_bounds(a, b, mid, swept)
+        return ~(lower > PREFILTER_MARGIN_M)
+
+    def _pair_bounds(self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray],
+                     qs: FloatArray) -> FloatArray:
+        """Lower bounds (n, n_pair_tests) [m] of capsule-vs-capsule distances (a, b, mid: (3, n, K)).
+
+        The capsules' bounding balls (midpoint, radius + half length): first as swept over the whole batch,
+        then state by state; the pairs that cannot be excluded so get the exact segment distance, then
+        the constant distance of rigid pairs and, for pairs moved by at most two joints, the table bound.
+        """
+        i, j = self.pair_i, self.pair_j
+        lo, hi = swept
+        gap = np.maximum(np.maximum(lo[:, j] - hi[:, i], lo[:, i] - hi[:, j]), 0.0)
+        bound = np.repeat((np.sqrt(_dot(gap, gap)) - self.pair_reach)[None], len(qs), axis=0)  # (n, P)
+        active = np.flatnonzero(bound[0] <= PREFILTER_MARGIN_M)
+        if len(active):
+            diff = mid[:, :, i[active]] - mid[:, :, j[active]]
+            bound[:, active] = np.sqrt(_dot(diff, diff)) - self.pair_reach[active]
+            si, ai = np.nonzero(bound[:, active] <= PREFILTER_MARGIN_M)
+            pi = active[ai]
+            if len(si):
+                ci, cj = i[pi], j[pi]
+                gap = segment_distance(a[:, si, ci], b[:, si, ci], a[:, si, cj], b[:, si, cj])
+                bound[si, pi] = np.maximum(bound[si, pi], gap - self.pair_radii[pi])
+        np.maximum(bound, self.pair_floor, out=bound)
+        for p, table in self.tables:
+            rows = np.flatnonzero(bound[:, p] <= PREFILTER_MARGIN_M)
+            if len(rows):
+                bound[rows, p] = np.maximum(bound[rows, p], table.bound(qs[rows]))
+        return bound
+
+    def _box_bounds(self, a: FloatArray, b: FloatArray, mid: FloatArray,
+                    swept: tuple[FloatArray, FloatArray]) -> FloatArray:
+        """Lower bounds (n, n_box_tests) [m] of capsule-vs-obstacle distances (a, b, mid: (3, n, K)).
+
+        The capsule's bounding ball against the obstacle's AABB, first as swept over the batch, then
+        state by state; where that does not exclude it, the ball against each of the obstacle's oriented
+        boxes, then (for capsules that are not spheres) the sampled segment against the box. An
+        obstacle's bound is the smallest over its boxes.
+        """
+        cap, obstacle, reach = self.box_cap, self.box_obstacle, self.box_reach
+        olo, ohi = self.obstacle_lo.T, self.obstacle_hi.T  # (3, O)
+        lo, hi = swept
+        gap = np.maximum(np.maximum(olo[:, obstacle] - hi[:, cap], lo[:, cap] - ohi[:, obstacle]), 0.0)
+        bound = np.repeat((np.sqrt(_dot(gap, gap)) - reach)[None], mid.shape[1], axis=0)  # (n, T)
+        active = np.flatnonzero(bound[0] <= PREFILTER_MARGIN_M)
+        if not len(active):
+            return bound
+        oa = obstacle[active]
+        bound[:, active] = _box_distance(mid[:, :, cap[active]], olo[:, None, oa], ohi[:, None, oa]) - reach[active]
+        si, ai = np.nonzero(bound[:, active] <= PREFILTER_MARGIN_M)
+        if not len(si):
+            return bound
+        ti = active[ai]
+        # One entry per (candidate, box of its obstacle), each candidate's boxes contiguous.
+        counts = self.box_count[obstacle[ti]]
+        starts = np.cumsum(counts) - counts
+        owner = np.repeat(np.arange(len(si)), counts)
+        bi = self.box_first[obstacle[ti]][owner] + np.arange(len(owner)) - starts[owner]
+        s_e, c_e, t_e = si[owner], cap[ti][owner], ti[owner]
+        d = _centred_box_distance(self._in_box(mid[:, s_e, c_e], bi), self.box_half.T[:, bi]) - reach[t_e]
+        fine = np.flatnonzero((d <= PREFILTER_MARGIN_M) & (self.half_length[c_e] > 0))
+        if len(fine):
+            c_f = c_e[fine]
+            ends_a, ends_b = a[:, s_e[fine], c_f][..., None], b[:, s_e[fine], c_f][..., None]  # (3, m, 1)
+            points = ends_a + np.linspace(0.0, 1.0, _SAMPLES) * (ends_b - ends_a)  # (3, m, S)
+            sampled = _centred_box_distance(self._in_box(points, bi[fine]), self.box_half.T[:, bi[fine], None])
+            h = self.half_length[c_f] / (_SAMPLES - 1)  # half the spacing 2 * half_length / (S - 1)
+            d[fine] = np.maximum(d[fine], sampled.min(axis=1) - h - self.radius[c_f])
+        bound[si, ti] = np.maximum(bound[si, ti], np.minimum.reduceat(d, starts))
+        return bound
+
+    def _in_box(self, points: FloatArray, boxes: npt.NDArray[np.intp]) -> FloatArray:
+        """World points (3, m, ...) in the frames of boxes ``boxes`` (m,): R^T (p - c)."""
+        extra = (None,) * (points.ndim - 2)
+        offset = points - self.box_centre.T[(slice(None), boxes, *extra)]
+        result: FloatArray = np.einsum("mji,jm...->im...", self.box_rotation[boxes], offset)
+        return result
+
+
+_PLANS: weakref.WeakKeyDictionary[World, tuple[tuple[object, ...], Prefilter]] = weakref.WeakKeyDictionary()
+
+
+def _signature(world: World, keys: Sequence[QueryKey], static_hits: frozenset[int]) -> tuple[object, ...]:
+    """What a :class:`Prefilter` is built from: the queries, the held object, the finger opening, and the
+    pose and Bullet AABBs of every obstacle (so that a body moved behind the world's back is noticed)."""
+    c = world.client
+    movers = {world.robot, world.attached.body if world.attached is not None else world.robot}
+    obstacles = sorted({k[2] for k in keys} - movers)
+    poses = tuple(
+        (tuple(pybullet.getBasePositionAndOrientation(b, physicsClientId=c)),
+         tuple(tuple(pybullet.getAABB(b, link, physicsClientId=c))
+               for link in range(pb.BASE_LINK, pybullet.getNumJoints(b, physicsClientId=c))))
+        for b in obstacles
+    )
+    return (tuple(keys), static_hits, world.attached, world.finger_opening_m, poses)
+
+
+def plan_for(world: World, keys: Sequence[QueryKey], static_hits: frozenset[int]) -> Prefilter:
+    """A :class:`Prefilter` for these queries, reused while nothing it was built from has changed."""
+    signature = _signature(world, keys, static_hits)
+    cached = _PLANS.get(world)
+    if cached is not None and cached[0] == signature:
+        return cached[1]
+    plan = Prefilter(world, keys, static_hits)
+    _PLANS[world] = (signature, plan)
+    return plan
