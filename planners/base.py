@@ -39,7 +39,6 @@ __all__ = ["NumpyPlanner", "Outcome", "Query", "SolveStats", "closest_branch"]
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
-_RANGE_FRACTION = 0.2  # OMPL magic::MAX_MOTION_LENGTH_AS_SPACE_EXTENT_FRACTION
 
 
 @dataclass
@@ -179,7 +178,7 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         self._space = space
         self._dof = dof
         extent = float(np.linalg.norm(self.checker.upper - self.checker.lower))
-        self._range = self.settings.range if self.settings.range is not None else _RANGE_FRACTION * extent
+        self._range = self.settings.resolve_range(extent, float(self.checker.resolution))
         self._configured = True
 
     # ----------------------------------------------------------------- statistics

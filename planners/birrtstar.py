@@ -28,7 +28,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from planners.base import NumpyPlanner, Outcome, Query, closest_branch
-from planners.rrtstar import choose_parent, neighbourhood, rewire, rewiring_constants
+from planners.rrtstar import (
+    STAR_RANGE_CHECKS,
+    STAR_RANGE_DOC,
+    choose_parent,
+    neighbourhood,
+    rewire,
+    rewiring_constants,
+)
 from planners.sampling import InformedSampler, UniformSampler
 from planners.settings import PlannerSettings, setting
 from planners.tree import Tree
@@ -41,11 +48,17 @@ _SAMPLING_ATTEMPTS = 100
 
 @dataclass(frozen=True)
 class BiRRTstarSettings(PlannerSettings):
-    """Settings of :class:`BiRRTstar` (plus ``range``, ``max_iterations``, ``seed``)."""
+    """Settings of :class:`BiRRTstar` (plus ``max_iterations``, ``seed``)."""
+
+    RANGE_CHECKS: ClassVar[int | None] = STAR_RANGE_CHECKS
+    range: float | None = setting(None, STAR_RANGE_DOC, low=0.0, low_open=True)
 
     rewire_factor: float = setting(1.1, "multiplier of the k_rrt / r_rrt lower bounds (as RRT*)",
                                    low=0.0, low_open=True, high=100.0)
     use_k_nearest: bool = setting(False, "k-nearest neighbourhood instead of the radius rule (see rrtstar)")
+    delay_collision_checking: bool = setting(
+        True, "check parents and connection candidates lazily, in ascending cost order, up to the first "
+        "collision-free one (as RRT*); false = check every candidate cheaper than the best so far")
     informed_sampling: bool = setting(
         True, "once a solution of cost c_best exists, sample only the informed set (PHS) that can improve it")
     cost_threshold: float | None = setting(
@@ -128,7 +141,8 @@ class BiRRTstar(NumpyPlanner):
             nbrs, dist = neighbourhood(tree, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
                                        max_dist=rng_max)
             cache: dict[int, bool] = {i_near: True}
-            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache)
+            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache,
+                                         lazy=s.delay_collision_checking)
             i_new = tree.add(q_new, parent, cost)
             changed = rewire(tree, i_new, nbrs, dist, check, cache) > 0
             link = self._connect(tree, other, i_new, best, k_rrt, r_rrt)
@@ -172,7 +186,11 @@ class BiRRTstar(NumpyPlanner):
 
     def _connect(self, tree: Tree, other: Tree, i_new: int, best: float, k_rrt: float,
                  r_rrt: float) -> tuple[int, float] | None:
-        """Cheapest collision-free edge from node ``i_new`` of ``tree`` into ``other`` that beats ``best``."""
+        """Cheapest collision-free edge from node ``i_new`` of ``tree`` into ``other`` that beats ``best``:
+        ``(node of other, edge length [rad])`` or None. Candidates are the RRT* neighbourhood of the node in
+        ``other`` plus its nearest node there. Lazy (``delay_collision_checking``): in ascending total
+        solution cost, checked only until the first collision-free one. Eager: in ascending distance, every
+        candidate cheaper than the best connection so far is checked."""
         s = self.settings
         assert isinstance(s, BiRRTstarSettings) and self.checker is not None
         q_new = tree.q[i_new]
@@ -185,10 +203,16 @@ class BiRRTstar(NumpyPlanner):
             dist = np.append(dist, math.sqrt(float(d_near @ d_near)))
         c_new = float(tree.cost[i_new])
         totals = c_new + dist + other.cost[nbrs]
-        for k in np.argsort(totals, kind="stable").tolist():
+        lazy = s.delay_collision_checking
+        found: tuple[int, float] | None = None
+        for k in np.argsort(totals if lazy else dist, kind="stable").tolist():
             if float(totals[k]) >= best:
-                break
+                if lazy:
+                    break
+                continue
             j = int(nbrs[k])
             if self.checker.check_motion(q_new, other.q[j]):
-                return j, float(dist[k])
-        return None
+                found, best = (j, float(dist[k])), float(totals[k])
+                if lazy:
+                    break
+        return found

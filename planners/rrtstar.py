@@ -9,9 +9,22 @@ https://arxiv.org/abs/1105.1186. Neighbourhoods follow OMPL's ``RRTstar`` (algor
 * radius: ``r = min(range, r_rrt * (ln(n + 1) / (n + 1))^(1/d))``,
   ``r_rrt = rewire_factor * (2 (1 + 1/d) * mu / zeta_d)^(1/d)`` with ``mu`` the box measure.
 
-Parents are chosen lazily (candidates sorted by cost, the first collision-free one wins, like OMPL's
-``delay_collision_checking``); every rewired edge is collision-checked and the costs of the rewired node's
-descendants are lowered by the same amount. The best cost never increases.
+Collision checking follows OMPL's ``RRTstar`` (algorithms.md §3). With ``delay_collision_checking`` (the
+default, as in OMPL) choose-parent sorts the neighbours by cost-to-come + edge length and checks them in that
+order, stopping at the first collision-free edge; without it, every neighbour cheaper than the best parent
+found so far is checked, in distance order (OMPL's eager mode). In both modes rewire checks an edge only if
+it would lower the neighbour's cost, and reuses this iteration's results (the edge metric is symmetric).
+Every tree edge has passed ``check_motion``; a rewire lowers the costs of the rewired node's descendants by
+the same amount; the best cost never increases.
+
+Default ``range`` (:data:`STAR_RANGE_CHECKS`): 15 edge-checking resolutions, i.e. at most 15 state checks
+per full step (0.15 rad with tamp's 0.01 rad checker; 0.15 x extent under OMPL's default resolution of 1 %
+of the extent, close to OMPL's 0.2). OMPL's 0.2 x extent is 2.61 rad on the Panda: 261 state checks per
+edge at 0.01 rad, so 1000 iterations cost ~3e5 checks. In 7-D the RRT* radius ``r_rrt (ln n / n)^(1/d)``
+is still ~2.3 rad at n = 1000, so any step below that caps the neighbourhood, and on the table scene path
+length at 1000 iterations was flat for steps 0.1-0.5 rad while the cost grows linearly with the step; 0.1
+rad lost successes in cluttered MotionBenchMaker scenes (docs/planners.md, "Default range of the star
+planners").
 """
 
 from __future__ import annotations
@@ -28,19 +41,30 @@ from planners.sampling import UniformSampler, unit_ball_volume
 from planners.settings import PlannerSettings, setting
 from planners.tree import Tree
 
-__all__ = ["GoalSet", "RRTstar", "RRTstarSettings", "choose_parent", "neighbourhood", "rewire", "rewiring_constants"]
+__all__ = ["STAR_RANGE_CHECKS", "STAR_RANGE_DOC", "GoalSet", "RRTstar", "RRTstarSettings", "choose_parent",
+           "neighbourhood", "rewire", "rewiring_constants"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+#: Default ``range`` of the star planners, in edge-checking resolutions (state checks per full step).
+STAR_RANGE_CHECKS = 15
+STAR_RANGE_DOC = ("maximum length of one tree edge [rad]; None = 15 x the checker's edge resolution "
+                  "(0.15 rad at tamp's 0.01 rad: at most 15 state checks per step)")
 
 
 @dataclass(frozen=True)
 class RRTstarSettings(PlannerSettings):
-    """Settings of :class:`RRTstar` (plus ``range``, ``max_iterations``, ``seed``)."""
+    """Settings of :class:`RRTstar` (plus ``max_iterations``, ``seed``)."""
+
+    RANGE_CHECKS: ClassVar[int | None] = STAR_RANGE_CHECKS
+    range: float | None = setting(None, STAR_RANGE_DOC, low=0.0, low_open=True)
 
     goal_bias: float = setting(0.05, "probability of sampling a goal state (OMPL default)", low=0.0, high=1.0)
     rewire_factor: float = setting(1.1, "multiplier of the k_rrt / r_rrt lower bounds (OMPL default)",
                                    low=0.0, low_open=True, high=100.0)
+    delay_collision_checking: bool = setting(
+        True, "check candidate parents lazily, in ascending cost order, up to the first collision-free one "
+        "(OMPL default); false = check every neighbour cheaper than the best parent so far")
     use_k_nearest: bool = setting(
         False, "k-nearest neighbourhood (OMPL's default) instead of the radius rule; in 7-D k_rrt*ln(n) "
         "covers the whole tree for n < ~10^4, so the radius rule is the Panda default")
@@ -73,31 +97,43 @@ def neighbourhood(tree: Tree, q: FloatArray, *, use_k: bool, k_rrt: float, r_rrt
 
 
 def choose_parent(tree: Tree, q: FloatArray, nbrs: IntArray, dist: FloatArray, i_near: int, d_near: float,
-                  check: Any, valid_cache: dict[int, bool]) -> tuple[int, float]:
-    """Lowest-cost collision-free parent among ``nbrs`` (``i_near`` is known to connect). Candidates are
-    checked in ascending cost order and only while cheaper than going through ``i_near``."""
+                  check: Any, valid_cache: dict[int, bool], *, lazy: bool = True) -> tuple[int, float]:
+    """Lowest-cost collision-free parent of ``q`` among ``nbrs`` (``dist``: their distances [rad]) and
+    ``i_near`` (``d_near`` away, its edge already checked). Returns ``(parent, cost-to-come)``.
+
+    ``lazy`` (OMPL's ``delay_collision_checking``): candidates are checked in ascending cost-to-come + edge
+    order, only while cheaper than going through ``i_near``, and the first collision-free one wins.
+    Otherwise (OMPL's eager mode) they are visited in ascending distance and every candidate cheaper than
+    the best parent so far is checked. Every result is stored in ``valid_cache`` (node -> edge valid)."""
     best_i, best_c = i_near, float(tree.cost[i_near]) + d_near
     if nbrs.size == 0:
         return best_i, best_c
     costs = tree.cost[nbrs] + dist
-    for k in np.argsort(costs, kind="stable").tolist():
+    order = np.argsort(costs if lazy else dist, kind="stable").tolist()
+    for k in order:
         c = float(costs[k])
         if c >= best_c:
-            break
+            if lazy:
+                break
+            continue
         j = int(nbrs[k])
         if j == i_near:
             continue
         ok = check(tree.q[j], q)
         valid_cache[j] = ok
         if ok:
-            return j, c
+            best_i, best_c = j, c
+            if lazy:
+                break
     return best_i, best_c
 
 
 def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any,
            valid_cache: dict[int, bool]) -> int:
-    """Re-parent neighbours through ``i_new`` where that is cheaper and the edge is collision-free.
-    Returns the number of rewired neighbours."""
+    """Re-parent neighbours through ``i_new`` where that is cheaper and the edge is collision-free. An edge
+    is checked only if it would lower the neighbour's cost, and results already in ``valid_cache`` (this
+    iteration's choose-parent checks; edges are symmetric) are reused. Returns the number of rewired
+    neighbours."""
     if nbrs.size == 0:
         return 0
     c_new = float(tree.cost[i_new])
@@ -196,7 +232,8 @@ class RRTstar(NumpyPlanner):
             nbrs, dist = neighbourhood(tree, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
                                        max_dist=rng_max)
             cache: dict[int, bool] = {i_near: True}
-            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache)
+            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache,
+                                         lazy=s.delay_collision_checking)
             i_new = tree.add(q_new, parent, cost)
             changed = rewire(tree, i_new, nbrs, dist, check, cache) > 0
             if goals.n_open and goals.claim(q_new, tol):

@@ -102,6 +102,11 @@ class PlannerSettings:
     seed: int | None = setting(None, "seed of the planner's numpy Generator; None = fresh entropy", low=0,
                                high=2**63 - 1)
 
+    #: ``range = None`` resolves to this fraction of the space's maximum extent (OMPL's
+    #: ``magic::MAX_MOTION_LENGTH_AS_SPACE_EXTENT_FRACTION``) ...
+    RANGE_FRACTION: ClassVar[float] = 0.2
+    #: ... or, when set, to this many edge-checking resolutions (the star planners; see rrtstar.py).
+    RANGE_CHECKS: ClassVar[int | None] = None
     _hints_cache: ClassVar[dict[type, dict[str, Any]]] = {}
 
     @classmethod
@@ -135,6 +140,16 @@ class PlannerSettings:
             if rng is not None and not rng.contains(float(value)):
                 raise PlannerSettingsError(f"`{f.name}` must be within {rng}, got {value!r}")
         self._check_consistency()
+
+    def resolve_range(self, extent: float, resolution: float) -> float:
+        """The edge length in use [rad]: ``range`` if set, else ``RANGE_CHECKS * resolution`` or
+        ``RANGE_FRACTION * extent`` (``extent``: the space's maximum extent [rad]; ``resolution``: the
+        checker's edge-checking resolution [rad])."""
+        if self.range is not None:
+            return self.range
+        if self.RANGE_CHECKS is not None:
+            return self.RANGE_CHECKS * resolution
+        return self.RANGE_FRACTION * extent
 
     def _check_consistency(self) -> None:
         """Cross-field checks; subclasses override (and raise PlannerSettingsError)."""

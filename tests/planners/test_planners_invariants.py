@@ -53,7 +53,7 @@ def test_path_and_tree_invariants(name: str, world_fn: object) -> None:
 @pytest.mark.parametrize("dof", [2, 3, 7])
 def test_trivial_free_space(name: str, dof: int) -> None:
     world = free(dof)
-    path, planner = _solve(name, world, seed=3, step=None)  # default range: 0.2 x extent
+    path, planner = _solve(name, world, seed=3, step=None)  # default range (star planners: 15 x resolution)
     _check_invariants(path, planner, world, step=planner.range)  # type: ignore[attr-defined]
     straight = float(np.linalg.norm(world.goal - world.start))
     length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
