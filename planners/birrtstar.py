@@ -31,10 +31,9 @@ from planners.base import NumpyPlanner, Outcome, Query, closest_branch
 from planners.rrtstar import (
     STAR_RANGE_CHECKS,
     STAR_RANGE_DOC,
-    choose_parent,
     neighbourhood,
-    rewire,
     rewiring_constants,
+    star_extend,
 )
 from planners.sampling import InformedSampler, UniformSampler
 from planners.settings import PlannerSettings, setting
@@ -129,22 +128,11 @@ class BiRRTstar(NumpyPlanner):
             x = self._sample(uniform, informed, trees, best) if s.informed_sampling else uniform.sample()
             if x is None:
                 continue
-            i_near = tree.nearest(x)
-            q_near = tree.q[i_near]
-            delta = x - q_near
-            d = math.sqrt(float(delta @ delta))
-            if d <= 1e-12:
+            added = star_extend(tree, x, rng_max, check, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
+                                lazy=s.delay_collision_checking)
+            if added is None:
                 continue
-            q_new = q_near + delta * (rng_max / d) if d > rng_max else x.copy()
-            if not check(q_near, q_new):
-                continue
-            nbrs, dist = neighbourhood(tree, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
-                                       max_dist=rng_max)
-            cache: dict[int, bool] = {i_near: True}
-            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache,
-                                         lazy=s.delay_collision_checking)
-            i_new = tree.add(q_new, parent, cost)
-            changed = rewire(tree, i_new, nbrs, dist, check, cache) > 0
+            i_new, changed = added
             link = self._connect(tree, other, i_new, best, k_rrt, r_rrt)
             if link is not None:
                 j, length = link

@@ -155,6 +155,28 @@ def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any,
     return rewired
 
 
+def star_extend(tree: Tree, x: FloatArray, step: float, check: Any, *, use_k: bool, k_rrt: float, r_rrt: float,
+                lazy: bool) -> tuple[int, bool] | None:
+    """RRT*'s EXTEND (Karaman & Frazzoli 2011, Alg. 6): steer from the nearest node towards ``x`` by at
+    most ``step`` [rad]; if that edge is collision-free, add the new node under its cheapest valid parent
+    and rewire its neighbourhood. Returns (new node, whether any neighbour was rewired), or None when
+    nothing was added."""
+    i_near = tree.nearest(x)
+    q_near = tree.q[i_near]
+    delta = x - q_near
+    d = math.sqrt(float(delta @ delta))
+    if d <= 1e-12:
+        return None
+    q_new = q_near + delta * (step / d) if d > step else x.copy()
+    if not check(q_near, q_new):
+        return None
+    nbrs, dist = neighbourhood(tree, q_new, use_k=use_k, k_rrt=k_rrt, r_rrt=r_rrt, max_dist=step)
+    cache: dict[int, bool] = {i_near: True}
+    parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, step), check, cache, lazy=lazy)
+    i_new = tree.add(q_new, parent, cost)
+    return i_new, rewire(tree, i_new, nbrs, dist, check, cache) > 0
+
+
 class GoalSet:
     """Goal configurations of a single-tree search; a goal is *open* until a tree node reaches it."""
 
@@ -220,23 +242,12 @@ class RRTstar(NumpyPlanner):
             x = goals.sample_open(rng) if goals.n_open and rng.random() < s.goal_bias else None
             if x is None:
                 x = uniform.sample()
-            i_near = tree.nearest(x)
-            q_near = tree.q[i_near]
-            delta = x - q_near
-            d = math.sqrt(float(delta @ delta))
-            if d <= 1e-12:
+            added = star_extend(tree, x, rng_max, check, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
+                                lazy=s.delay_collision_checking)
+            if added is None:
                 continue
-            q_new = q_near + delta * (rng_max / d) if d > rng_max else x.copy()
-            if not check(q_near, q_new):
-                continue
-            nbrs, dist = neighbourhood(tree, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
-                                       max_dist=rng_max)
-            cache: dict[int, bool] = {i_near: True}
-            parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, rng_max), check, cache,
-                                         lazy=s.delay_collision_checking)
-            i_new = tree.add(q_new, parent, cost)
-            changed = rewire(tree, i_new, nbrs, dist, check, cache) > 0
-            if goals.n_open and goals.claim(q_new, tol):
+            i_new, changed = added
+            if goals.n_open and goals.claim(tree.q[i_new], tol):
                 goal_nodes.append(i_new)
                 changed = True
             if goal_nodes and changed:
