@@ -11,6 +11,19 @@ REPO = Path(__file__).resolve().parents[1]
 SCENARIOS = REPO / "scenarios"
 DATA = Path(__file__).resolve().parent / "data"
 PAPER_SCENARIO = SCENARIOS / "table_cleaning.yaml"
+#: The source paper's ten-step plan for its scene, in its order.
+PAPER_PLAN = [
+    "pick(tray1, table1, l_gripper)",
+    "place(tray1, bin1, l_gripper)",
+    "allow_next_pick(tray2)",
+    "pick(tray2, table1, l_gripper)",
+    "place(tray2, bin1, l_gripper)",
+    "allow_next_pick(mug)",
+    "pick(mug, table1, l_gripper)",
+    "place(mug, bin1, l_gripper)",
+    "allow_wiping(table1)",
+    "wipe(table1, sponge)",
+]
 
 
 @pytest.fixture()

@@ -8,7 +8,6 @@ entry), :attr:`Kinematics.ok` is False and the prefilter skips nothing.
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Sequence
 
 import numpy as np
@@ -17,6 +16,7 @@ import pybullet
 
 from tamp_cli.world import pb
 from tamp_cli.world.bounds import rotation
+from tamp_cli.world.weak import HoldsWorld
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -28,7 +28,7 @@ _FK_TOLERANCE = 1e-6
 _VERIFY_Q = (0.3, -0.4, 0.5, -1.6, 0.7, 1.2, -0.9)
 
 
-class Kinematics:
+class Kinematics(HoldsWorld):
     """The Panda's link frames as fixed transforms and joint rotations, vectorised over states.
 
     Frame 0 is the base's inertial frame, frame ``i + 1`` link ``i``'s URDF frame. ``frames(Q)`` fills,
@@ -38,7 +38,7 @@ class Kinematics:
     """
 
     def __init__(self, world: World, wanted: Sequence[int]) -> None:
-        self._world_ref = weakref.ref(world)
+        self._hold(world)
         c, r = world.client, world.robot
         self.n_links = pybullet.getNumJoints(r, physicsClientId=c)
         column = {j: k for k, j in enumerate(world.arm_joint_indices)}
@@ -57,14 +57,6 @@ class Kinematics:
         self.steps: list[tuple[int, int, int, FloatArray, FloatArray, FloatArray, FloatArray]] = []
         self.base_r, self.base_t = np.eye(3), np.zeros(3)
         self.ok = False
-
-    @property
-    def world(self) -> World:
-        """The world (held by a weak reference, so that caches keyed by the world can let it go)."""
-        world = self._world_ref()
-        if world is None:
-            raise RuntimeError("the world of this object has been garbage-collected")
-        return world
 
     def _measured(self) -> tuple[FloatArray, FloatArray]:
         """PyBullet's frames at the current pose: rotations (L + 1, 3, 3) and origins (L + 1, 3)."""

@@ -23,7 +23,6 @@ that origin to B's frame, plus B's reach from its own origin (from its bounding 
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Sequence
 
 import numpy as np
@@ -32,6 +31,7 @@ import pybullet
 
 from tamp_cli.world import pb, robot
 from tamp_cli.world.bounds import model_key
+from tamp_cli.world.weak import HoldsWorld
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -55,7 +55,7 @@ class DistanceGrid:
 _GRIDS: dict[tuple[object, ...], DistanceGrid] = {}
 
 
-class PairTable:
+class PairTable(HoldsWorld):
     """The table bound of one robot link pair (see the module docstring).
 
     Args:
@@ -66,7 +66,7 @@ class PairTable:
     """
 
     def __init__(self, world: World, link_a: int, link_b: int, columns: Sequence[int], radii: Sequence[float]) -> None:
-        self._world_ref = weakref.ref(world)
+        self._hold(world)
         self.link_a, self.link_b = link_a, link_b
         self.columns = np.array(columns, dtype=int)
         self.radii = np.array(radii, dtype=float)
@@ -76,14 +76,6 @@ class PairTable:
         if grid is None:
             grid = _GRIDS[key] = DistanceGrid(lower, upper, GRID_STEP_RAD)
         self.grid = grid
-
-    @property
-    def world(self) -> World:
-        """The world (held by a weak reference, so that caches keyed by the world can let it go)."""
-        world = self._world_ref()
-        if world is None:
-            raise RuntimeError("the world of this object has been garbage-collected")
-        return world
 
     def bound(self, qs: FloatArray) -> FloatArray:
         """Lower bounds [m] of the pair's distance at states ``qs`` (m, 7) [rad], measuring missing vertices."""

@@ -50,6 +50,7 @@ from tamp_cli.world.bounds import (
 )
 from tamp_cli.world.kinematics import Kinematics
 from tamp_cli.world.pairtable import PairTable
+from tamp_cli.world.weak import HoldsWorld
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -113,7 +114,7 @@ def _box_distance(p: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
     return np.sqrt(_dot(gap, gap))
 
 
-class Prefilter:
+class Prefilter(HoldsWorld):
     """Decides, for batches of states, which of a fixed list of queries must really be run.
 
     Args:
@@ -185,7 +186,7 @@ class Prefilter:
         self.pair_radii = self.radius[self.pair_i] + self.radius[self.pair_j]
         self.pair_reach = self.pair_radii + self.half_length[self.pair_i] + self.half_length[self.pair_j]
         self.box_reach = self.radius[self.box_cap] + self.half_length[self.box_cap]
-        self._world_ref = weakref.ref(world)
+        self._hold(world)
         self._caps = caps
         # Self pairs moved by one or two arm joints only, and robot links fixed to the hand against the
         # held object: their tables and distances are set up at calibration.
@@ -206,14 +207,6 @@ class Prefilter:
                     self._rigid_pairs.append((p, link_a))
         self.tables: list[tuple[int, PairTable]] = []
         self.pair_floor = np.full(len(pair_tests), -np.inf)  # state-independent lower bounds [m]
-
-    @property
-    def world(self) -> World:
-        """The world (held by a weak reference, so that caches keyed by the world can let it go)."""
-        world = self._world_ref()
-        if world is None:
-            raise RuntimeError("the world of this object has been garbage-collected")
-        return world
 
     def prepare(self, q0: Sequence[float] | FloatArray) -> bool:
         """Make the prefilter ready for a re-check starting at ``q0`` [rad]: check the calibrated chain at

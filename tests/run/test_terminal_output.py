@@ -10,21 +10,10 @@ import re
 
 import pytest
 
-from tests.conftest import PAPER_SCENARIO
+from tests.conftest import PAPER_PLAN, PAPER_SCENARIO
 from tests.run.conftest import PlanRun, PlanRunner
 
-PLAN = [
-    "pick(tray1, table1, l_gripper)",
-    "place(tray1, bin1, l_gripper)",
-    "allow_next_pick(tray2)",
-    "pick(tray2, table1, l_gripper)",
-    "place(tray2, bin1, l_gripper)",
-    "allow_next_pick(mug)",
-    "pick(mug, table1, l_gripper)",
-    "place(mug, bin1, l_gripper)",
-    "allow_wiping(table1)",
-    "wipe(table1, sponge)",
-]
+PLAN = PAPER_PLAN
 GOAL_LINES = [
     "  goal in_bin(tray1, bin1)      verified: tray1 is in bin1",
     "  goal in_bin(tray2, bin1)      verified: tray2 is in bin1",

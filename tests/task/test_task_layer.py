@@ -12,20 +12,7 @@ import pytest
 from tamp_cli.errors import NoPlanError
 from tamp_cli.scenario import load_scenario
 from tamp_cli.task import TaskFacts, build_problem, solve_task, write_pddl
-from tests.conftest import DATA, PAPER_SCENARIO
-
-PAPER_PLAN = [
-    "pick(tray1, table1, l_gripper)",
-    "place(tray1, bin1, l_gripper)",
-    "allow_next_pick(tray2)",
-    "pick(tray2, table1, l_gripper)",
-    "place(tray2, bin1, l_gripper)",
-    "allow_next_pick(mug)",
-    "pick(mug, table1, l_gripper)",
-    "place(mug, bin1, l_gripper)",
-    "allow_wiping(table1)",
-    "wipe(table1, sponge)",
-]
+from tests.conftest import DATA, PAPER_PLAN, PAPER_SCENARIO
 
 
 def test_paper_scene_gives_the_papers_ten_steps_in_order() -> None:
