@@ -129,12 +129,18 @@ def ablations(scenario: Scenario, held: str | None, n: int, seed: int) -> dict[s
         ("getContactPoints per body (robot, held object)", True, None, True),
         ("one body per static part (no merging)", False, None, False),
         ("no group/mask filters (every pair computed)", True, _all_pairs_collide, False),
-        ("contactBreakingThreshold 0.005 (default 0.02)",
-         True, lambda w: pybullet.setPhysicsEngineParameter(contactBreakingThreshold=0.005, physicsClientId=w.client),
-         False),
-        ("deterministicOverlappingPairs 0 (default 1)",
-         True, lambda w: pybullet.setPhysicsEngineParameter(deterministicOverlappingPairs=0, physicsClientId=w.client),
-         False),
+        (
+            "contactBreakingThreshold 0.005 (default 0.02)",
+            True,
+            lambda w: pybullet.setPhysicsEngineParameter(contactBreakingThreshold=0.005, physicsClientId=w.client),
+            False,
+        ),
+        (
+            "deterministicOverlappingPairs 0 (default 1)",
+            True,
+            lambda w: pybullet.setPhysicsEngineParameter(deterministicOverlappingPairs=0, physicsClientId=w.client),
+            False,
+        ),
     ]
     out: dict[str, float] = {}
     for label, merge, tweak, per_body in variants:

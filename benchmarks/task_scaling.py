@@ -57,9 +57,7 @@ def generated_scenario(n_objects: int, n_bins: int, chain: bool = True) -> Scena
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--objects", type=int, nargs="+", default=[3, 10, 30, 60])
     parser.add_argument("--bins", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=5)
@@ -89,9 +87,7 @@ def main() -> None:
         return
     print(f"{'objects':>7} {'bins':>4} {'steps':>5} {'median [s]':>10} {'max [s]':>8}")
     for r in rows:
-        print(
-            f"{r['objects']:>7} {r['bins']:>4} {r['plan_length']:>5} {r['median_s']:>10.3f} {r['max_s']:>8.3f}"
-        )
+        print(f"{r['objects']:>7} {r['bins']:>4} {r['plan_length']:>5} {r['median_s']:>10.3f} {r['max_s']:>8.3f}")
 
 
 if __name__ == "__main__":

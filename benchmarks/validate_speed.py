@@ -64,8 +64,11 @@ def table_world(held: str | None) -> tuple[World, np.ndarray]:
     if held is not None:
         checker = CollisionChecker(world)
         lo, hi = pybullet.getAABB(world.body_id(held), physicsClientId=world.client)
-        target = (hi[0] - 0.01, 0.5 * (lo[1] + hi[1]), hi[2] - 0.005) if held.startswith("tray") else (
-            0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), hi[2] - 0.02)
+        target = (
+            (hi[0] - 0.01, 0.5 * (lo[1] + hi[1]), hi[2] - 0.005)
+            if held.startswith("tray")
+            else (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), hi[2] - 0.02)
+        )
         with checker.allow_contacts_with(held):
             result = solve_ik(world, checker, target, _DOWN, seeds=20, rng=np.random.default_rng(0))
         if result.status is not IKStatus.OK or result.q is None:
@@ -117,7 +120,13 @@ def same(a: PathCheck, b: PathCheck) -> bool:
     """Identical verdicts, failing states, pairs, distances and counts."""
     same_q = (a.q is None and b.q is None) or (a.q is not None and b.q is not None and np.array_equal(a.q, b.q))
     return (a.ok, a.n_states, a.edge_index, a.pair, a.distance_m, a.reason) == (
-        b.ok, b.n_states, b.edge_index, b.pair, b.distance_m, b.reason) and same_q
+        b.ok,
+        b.n_states,
+        b.edge_index,
+        b.pair,
+        b.distance_m,
+        b.reason,
+    ) and same_q
 
 
 def verify_states(world: World, states: np.ndarray) -> tuple[int, int, int, int]:
@@ -140,7 +149,7 @@ def verify_states(world: World, states: np.ndarray) -> tuple[int, int, int, int]
     skipped = violations = mismatches = 0
     search = PREFILTER_MARGIN_M - 1e-4
     for start in range(0, len(states), 512):
-        chunk = states[start:start + 512]
+        chunk = states[start : start + 512]
         needed = plan.needed(chunk)
         for k, q in enumerate(chunk):
             world.set_joints(q)
@@ -196,13 +205,18 @@ def main(argv: list[str] | None = None) -> int:
                 b = validate_path(world, p, prefilter=False)
                 wrong += not same(a, b)
             mismatches += wrong
-            row.update(verified_states=n, skipped_queries=skipped, violations=bad, mismatches=wrong,
-                       paths=len(free) + len(colliding))
+            row.update(
+                verified_states=n,
+                skipped_queries=skipped,
+                violations=bad,
+                mismatches=wrong,
+                paths=len(free) + len(colliding),
+            )
         if not args.no_timing:
             for kind, paths in (("free", free), ("colliding", colliding)):
                 per: dict[bool, list[float]] = {True: [], False: []}
                 for rep in range(args.repeats):
-                    for mode in ((True, False) if rep % 2 == 0 else (False, True)):
+                    for mode in (True, False) if rep % 2 == 0 else (False, True):
                         seconds, n_states, _ = timed(world, paths, mode)
                         per[mode].append(seconds / n_states * 1e6)
                 fast, slow = statistics.median(per[True]), statistics.median(per[False])

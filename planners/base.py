@@ -124,13 +124,13 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
     NAME: ClassVar[str] = "numpy_planner"
     Settings: ClassVar[type[PlannerSettings]] = PlannerSettings
 
-    def __init__(self, si: Any, settings: PlannerSettings | None = None,
-                 checker: MotionChecker | None = None) -> None:
+    def __init__(self, si: Any, settings: PlannerSettings | None = None, checker: MotionChecker | None = None) -> None:
         super().__init__(si, self.NAME)
         settings = self.Settings() if settings is None else settings
         if not isinstance(settings, self.Settings):
             raise PlannerSettingsError(
-                f"{type(self).__name__} needs {self.Settings.__name__}, got {type(settings).__name__}")
+                f"{type(self).__name__} needs {self.Settings.__name__}, got {type(settings).__name__}"
+            )
         self.settings = settings
         self._si = si
         self._user_checker = checker
@@ -171,10 +171,10 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         dof = int(si.getStateDimension())
         if self.checker.lower.shape != (dof,):
             raise UnsupportedProblemError(
-                f"checker has {self.checker.lower.shape[0]} joints but the state space has {dof} dimensions")
+                f"checker has {self.checker.lower.shape[0]} joints but the state space has {dof} dimensions"
+            )
         if not hasattr(space, "copyFromReals") or not hasattr(space, "getBounds"):
-            raise UnsupportedProblemError(
-                f"numpy planners need a RealVectorStateSpace, got {type(space).__name__}")
+            raise UnsupportedProblemError(f"numpy planners need a RealVectorStateSpace, got {type(space).__name__}")
         self._space = space
         self._dof = dof
         extent = float(np.linalg.norm(self.checker.upper - self.checker.lower))
@@ -228,8 +228,7 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
             if isinstance(opt, ob.PathLengthOptimizationObjective):
                 target = max(target, float(opt.getCostThreshold().value()))
             else:
-                _log.warning("%s optimizes path length only; ignoring objective %s", self.NAME,
-                             type(opt).__name__)
+                _log.warning("%s optimizes path length only; ignoring objective %s", self.NAME, type(opt).__name__)
         return target
 
     # ----------------------------------------------------------------- solve boundary
@@ -245,7 +244,8 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         if goal is None or not goal.hasType(ob.GOAL_SAMPLEABLE_REGION):
             raise UnsupportedProblemError(
                 f"{self.NAME} needs a goal it can sample states from (GoalState, GoalStates or a "
-                f"GoalSampleableRegion), got {type(goal).__name__}")
+                f"GoalSampleableRegion), got {type(goal).__name__}"
+            )
         pis = self.getPlannerInputStates()
         pis.restart()
         starts = []
@@ -280,8 +280,7 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         path = og.PathGeometric(self._si)
         for row in outcome.path:
             path.append(self._to_state(row))
-        pdef.addSolutionPath(path, not outcome.exact, outcome.difference if not outcome.exact else -1.0,
-                             self.getName())
+        pdef.addSolutionPath(path, not outcome.exact, outcome.difference if not outcome.exact else -1.0, self.getName())
         status = ob.PlannerStatus.EXACT_SOLUTION if outcome.exact else ob.PlannerStatus.APPROXIMATE_SOLUTION
         return self._finish(status, n0, t_check0, outcome.path)
 
@@ -304,8 +303,14 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
             tree_sizes=tuple(len(t) for t in self.trees),
             n_waypoints=0 if path is None else len(path),
         )
-        _log.debug("%s: %s after %d iterations, %d checks, %.3f s", self.NAME, self._stats.status,
-                   self._stats.iterations, self._stats.n_checks, self._stats.solve_time_s)
+        _log.debug(
+            "%s: %s after %d iterations, %d checks, %.3f s",
+            self.NAME,
+            self._stats.status,
+            self._stats.iterations,
+            self._stats.n_checks,
+            self._stats.solve_time_s,
+        )
         return result
 
     def _search(self, query: Query, pdef: Any) -> Outcome:

@@ -41,8 +41,7 @@ class BiRRTSettings(PlannerSettings):
     """Settings of :class:`BiRRT`: ``range``, ``max_iterations`` and ``seed`` (see PlannerSettings)."""
 
 
-def join_trees(start_tree: Tree, i_start: int, goal_tree: Tree, i_goal: int, *,
-               shared: bool) -> FloatArray:
+def join_trees(start_tree: Tree, i_start: int, goal_tree: Tree, i_goal: int, *, shared: bool) -> FloatArray:
     """Waypoints root(start) .. i_start, i_goal .. root(goal). With ``shared`` the two nodes are the same
     configuration and it appears once."""
     head = start_tree.branch(i_start)[::-1]
@@ -62,8 +61,7 @@ class BiRRT(NumpyPlanner):
     NAME: ClassVar[str] = "birrt"
     Settings: ClassVar[type[PlannerSettings]] = BiRRTSettings
 
-    def __init__(self, si: Any, settings: PlannerSettings | None = None,
-                 checker: MotionChecker | None = None) -> None:
+    def __init__(self, si: Any, settings: PlannerSettings | None = None, checker: MotionChecker | None = None) -> None:
         super().__init__(si, settings, checker)
         self._alternate = True
 

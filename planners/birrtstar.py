@@ -52,17 +52,21 @@ class BiRRTstarSettings(PlannerSettings):
     RANGE_CHECKS: ClassVar[int | None] = STAR_RANGE_CHECKS
     range: float | None = setting(None, STAR_RANGE_DOC, low=0.0, low_open=True)
 
-    rewire_factor: float = setting(1.1, "multiplier of the k_rrt / r_rrt lower bounds (as RRT*)",
-                                   low=0.0, low_open=True, high=100.0)
+    rewire_factor: float = setting(
+        1.1, "multiplier of the k_rrt / r_rrt lower bounds (as RRT*)", low=0.0, low_open=True, high=100.0
+    )
     use_k_nearest: bool = setting(False, "k-nearest neighbourhood instead of the radius rule (see rrtstar)")
     delay_collision_checking: bool = setting(
-        True, "check parents and connection candidates lazily, in ascending cost order, up to the first "
-        "collision-free one (as RRT*); false = check every candidate cheaper than the best so far")
+        True,
+        "check parents and connection candidates lazily, in ascending cost order, up to the first "
+        "collision-free one (as RRT*); false = check every candidate cheaper than the best so far",
+    )
     informed_sampling: bool = setting(
-        True, "once a solution of cost c_best exists, sample only the informed set (PHS) that can improve it")
+        True, "once a solution of cost c_best exists, sample only the informed set (PHS) that can improve it"
+    )
     cost_threshold: float | None = setting(
-        None, "stop once the best path length [rad] is <= this; None = the OMPL objective's threshold",
-        low=0.0)
+        None, "stop once the best path length [rad] is <= this; None = the OMPL objective's threshold", low=0.0
+    )
 
 
 class _Connections:
@@ -128,8 +132,16 @@ class BiRRTstar(NumpyPlanner):
             x = self._sample(uniform, informed, trees, best) if s.informed_sampling else uniform.sample()
             if x is None:
                 continue
-            added = star_extend(tree, x, rng_max, check, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
-                                lazy=s.delay_collision_checking)
+            added = star_extend(
+                tree,
+                x,
+                rng_max,
+                check,
+                use_k=s.use_k_nearest,
+                k_rrt=k_rrt,
+                r_rrt=r_rrt,
+                lazy=s.delay_collision_checking,
+            )
             if added is None:
                 continue
             i_new, changed = added
@@ -155,8 +167,9 @@ class BiRRTstar(NumpyPlanner):
         path = np.vstack([trees[0].q[start_branch], trees[1].q[goal_branch]])
         return Outcome(path, exact=True, difference=0.0)
 
-    def _sample(self, uniform: UniformSampler, informed: InformedSampler | None, trees: list[Tree],
-                best: float) -> FloatArray | None:
+    def _sample(
+        self, uniform: UniformSampler, informed: InformedSampler | None, trees: list[Tree], best: float
+    ) -> FloatArray | None:
         """A sample that can improve ``best``: direct PHS sampling for one start and one goal, rejection
         against ``min |x - start| + min |x - goal| < best`` otherwise. None after too many rejections."""
         if not math.isfinite(best):
@@ -172,8 +185,9 @@ class BiRRTstar(NumpyPlanner):
                 return x
         return None
 
-    def _connect(self, tree: Tree, other: Tree, i_new: int, best: float, k_rrt: float,
-                 r_rrt: float) -> tuple[int, float] | None:
+    def _connect(
+        self, tree: Tree, other: Tree, i_new: int, best: float, k_rrt: float, r_rrt: float
+    ) -> tuple[int, float] | None:
         """Cheapest collision-free edge from node ``i_new`` of ``tree`` into ``other`` that beats ``best``:
         ``(node of other, edge length [rad])`` or None. Candidates are the RRT* neighbourhood of the node in
         ``other`` plus its nearest node there. Lazy (``delay_collision_checking``): in ascending total
@@ -182,8 +196,7 @@ class BiRRTstar(NumpyPlanner):
         s = self.settings
         assert isinstance(s, BiRRTstarSettings) and self.checker is not None
         q_new = tree.q[i_new]
-        nbrs, dist = neighbourhood(other, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
-                                   max_dist=self._range)
+        nbrs, dist = neighbourhood(other, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt, max_dist=self._range)
         j_near = other.nearest(q_new)
         if not np.any(nbrs == j_near):
             d_near = other.q[j_near] - q_new

@@ -103,13 +103,21 @@ class FunctionChecker:
             states inside the bounds).
     """
 
-    def __init__(self, is_valid_fn: Callable[[FloatArray], bool], lower: Any, upper: Any,
-                 resolution: float = 0.01, *, check_bounds: bool = False) -> None:
+    def __init__(
+        self,
+        is_valid_fn: Callable[[FloatArray], bool],
+        lower: Any,
+        upper: Any,
+        resolution: float = 0.01,
+        *,
+        check_bounds: bool = False,
+    ) -> None:
         self.lower: FloatArray = np.asarray(lower, dtype=np.float64).copy()
         self.upper: FloatArray = np.asarray(upper, dtype=np.float64).copy()
         if self.lower.ndim != 1 or self.lower.shape != self.upper.shape:
-            raise ValueError(f"`lower` and `upper` must be 1-D of equal length, got {self.lower.shape} "
-                             f"and {self.upper.shape}")
+            raise ValueError(
+                f"`lower` and `upper` must be 1-D of equal length, got {self.lower.shape} and {self.upper.shape}"
+            )
         if not np.all(self.upper > self.lower):
             raise ValueError("`upper` must be greater than `lower` in every dimension")
         if not resolution > 0:
@@ -162,8 +170,7 @@ class SpaceInformationChecker:
     def __init__(self, si: Any) -> None:
         space = si.getStateSpace()
         if not hasattr(space, "getBounds"):
-            raise UnsupportedProblemError(
-                f"numpy planners need a RealVectorStateSpace, got {type(space).__name__}")
+            raise UnsupportedProblemError(f"numpy planners need a RealVectorStateSpace, got {type(space).__name__}")
         if not si.isSetup():
             si.setup()
         bounds = space.getBounds()

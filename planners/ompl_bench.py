@@ -73,8 +73,9 @@ class BenchmarkRecorder:
     It installs a post-run event; pass an existing one as ``post_run`` to keep it (called first).
     """
 
-    def __init__(self, benchmark: Any, interval: float = 0.05,
-                 post_run: Callable[[Any, Any], None] | None = None) -> None:
+    def __init__(
+        self, benchmark: Any, interval: float = 0.05, post_run: Callable[[Any, Any], None] | None = None
+    ) -> None:
         if not interval > 0:
             raise ValueError(f"`interval` must be > 0, got {interval!r}")
         self.benchmark = benchmark
@@ -100,8 +101,12 @@ class BenchmarkRecorder:
                 continue
             runs = planner_exp.runs
             if len(runs) != len(stats_list):
-                _log.warning("%s: %d recorded runs but %d collected statistics; skipping", planner_exp.name,
-                             len(runs), len(stats_list))
+                _log.warning(
+                    "%s: %d recorded runs but %d collected statistics; skipping",
+                    planner_exp.name,
+                    len(runs),
+                    len(stats_list),
+                )
                 continue
             progress: list[list[dict[str, str]]] = []
             for run, stats in zip(runs, stats_list, strict=True):

@@ -50,42 +50,58 @@ class PSBiRRTSettings(PlannerSettings):
     """Settings of :class:`PSBiRRT` (plus ``range``, ``max_iterations``, ``seed``)."""
 
     dual_target: bool = setting(True, "mechanism: bias each tree toward the other tree's newest node")
-    bias_smoothing: bool = setting(True, "mechanism: sigmoid schedule of the bias probability on "
-                                         "consecutive connection failures (off: constant bias_max)")
+    bias_smoothing: bool = setting(
+        True,
+        "mechanism: sigmoid schedule of the bias probability on "
+        "consecutive connection failures (off: constant bias_max)",
+    )
     elliptical_sampling: bool = setting(True, "mechanism: restricted sampling in the start-goal PHS")
-    node_correction: bool = setting(True, "mechanism: move a colliding EXTEND step back along its segment to a "
-                                          "collision-free point (bisection, see correction_depth)")
+    node_correction: bool = setting(
+        True,
+        "mechanism: move a colliding EXTEND step back along its segment to a "
+        "collision-free point (bisection, see correction_depth)",
+    )
     theta_cut: bool = setting(True, "mechanism: collision-checked θ-cut of the final path")
-    alternate: bool = setting(True, "mechanism: swap the trees every iteration (off: only the start "
-                                    "tree extends; the goal tree grows by CONNECT)")
-    bias_max: float = setting(0.5, "bias probability with no recent failure (the constant when "
-                                   "bias_smoothing is off)", low=0.0, high=1.0)
+    alternate: bool = setting(
+        True,
+        "mechanism: swap the trees every iteration (off: only the start tree extends; the goal tree grows by CONNECT)",
+    )
+    bias_max: float = setting(
+        0.5, "bias probability with no recent failure (the constant when bias_smoothing is off)", low=0.0, high=1.0
+    )
     bias_min: float = setting(0.05, "bias probability after many consecutive failures", low=0.0, high=1.0)
-    bias_midpoint: float = setting(20.0, "consecutive failures at which the bias is halfway between "
-                                         "bias_max and bias_min", low=0.0)
+    bias_midpoint: float = setting(
+        20.0, "consecutive failures at which the bias is halfway between bias_max and bias_min", low=0.0
+    )
     bias_width: float = setting(5.0, "sigmoid width [failures]", low=0.0, low_open=True)
-    ellipse_factor: float = setting(1.2, "λ: the PHS transverse diameter is λ x the start-goal distance",
-                                    low=1.0, high=100.0)
+    ellipse_factor: float = setting(
+        1.2, "λ: the PHS transverse diameter is λ x the start-goal distance", low=1.0, high=100.0
+    )
     ellipse_probability: float = setting(0.3, "probability of an elliptical sample", low=0.0, high=1.0)
-    theta_threshold: float = setting(math.pi / 4, "θ-cut drops a waypoint whose turning angle is <= this "
-                                                  "[rad]", low=0.0, high=math.pi)
-    correction_depth: int = setting(1, "node correction: bisection rounds toward the last collision-free "
-                                       "point of a colliding step (1 = retreat to its midpoint)",
-                                    low=1, high=64)
+    theta_threshold: float = setting(
+        math.pi / 4, "θ-cut drops a waypoint whose turning angle is <= this [rad]", low=0.0, high=math.pi
+    )
+    correction_depth: int = setting(
+        1,
+        "node correction: bisection rounds toward the last collision-free "
+        "point of a colliding step (1 = retreat to its midpoint)",
+        low=1,
+        high=64,
+    )
     correction_min_fraction: float = setting(
-        0.05, "node correction keeps a shortened step only if it is >= this fraction of range",
-        low=0.0, high=1.0)
+        0.05, "node correction keeps a shortened step only if it is >= this fraction of range", low=0.0, high=1.0
+    )
 
     def _check_consistency(self) -> None:
         from planners.errors import PlannerSettingsError
 
         if self.bias_min > self.bias_max:
-            raise PlannerSettingsError(
-                f"`bias_min` must be <= `bias_max`, got {self.bias_min!r} > {self.bias_max!r}")
+            raise PlannerSettingsError(f"`bias_min` must be <= `bias_max`, got {self.bias_min!r} > {self.bias_max!r}")
         if self.bias_max + self.ellipse_probability >= 1.0:
             raise PlannerSettingsError(
                 "`bias_max` + `ellipse_probability` must be < 1 so uniform samples keep the planner "
-                f"complete, got {self.bias_max!r} + {self.ellipse_probability!r}")
+                f"complete, got {self.bias_max!r} + {self.ellipse_probability!r}"
+            )
 
 
 def smoothed_bias(failures: int, bias_min: float, bias_max: float, midpoint: float, width: float) -> float:
@@ -104,8 +120,7 @@ class PSBiRRT(BiRRT):
     NAME: ClassVar[str] = "psbirrt"
     Settings: ClassVar[type[PlannerSettings]] = PSBiRRTSettings
 
-    def __init__(self, si: Any, settings: PlannerSettings | None = None,
-                 checker: MotionChecker | None = None) -> None:
+    def __init__(self, si: Any, settings: PlannerSettings | None = None, checker: MotionChecker | None = None) -> None:
         super().__init__(si, settings, checker)
         s = self.settings
         assert isinstance(s, PSBiRRTSettings)
@@ -131,8 +146,9 @@ class PSBiRRT(BiRRT):
         self._informed = None
         s = self.ps
         if s.elliptical_sampling and s.ellipse_probability > 0.0:
-            informed = InformedSampler(query.starts[0], query.goals[0], self.checker.lower, self.checker.upper,
-                                       self._rng)
+            informed = InformedSampler(
+                query.starts[0], query.goals[0], self.checker.lower, self.checker.upper, self._rng
+            )
             if informed.c_min > 0.0:
                 informed.set_c_best(s.ellipse_factor * informed.c_min)
                 self._informed = informed

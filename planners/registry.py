@@ -23,8 +23,15 @@ from planners.settings import ParamInfo, ParamValue, PlannerSettings, Range, par
 if TYPE_CHECKING:
     from planners.base import NumpyPlanner
 
-__all__ = ["REGISTRY", "PlannerInfo", "list_planners", "make_planner", "planner_class", "planner_names",
-           "set_ompl_seed"]
+__all__ = [
+    "REGISTRY",
+    "PlannerInfo",
+    "list_planners",
+    "make_planner",
+    "planner_class",
+    "planner_names",
+    "set_ompl_seed",
+]
 
 _log = logging.getLogger(__name__)
 
@@ -50,8 +57,9 @@ class _Param:
     default: ParamValue = None
 
 
-def _p(name: str, setter: str, kind: type, low: float | None = None, high: float | None = None,
-       doc: str = "") -> _Param:
+def _p(
+    name: str, setter: str, kind: type, low: float | None = None, high: float | None = None, doc: str = ""
+) -> _Param:
     return _Param(name, setter, kind, low, high, doc)
 
 
@@ -59,7 +67,8 @@ _RANGE = _p("range", "setRange", float, 0.0, 10000.0, "maximum motion length [ra
 _GOAL_BIAS = _p("goal_bias", "setGoalBias", float, 0.0, 1.0, "probability of sampling the goal")
 _INTERMEDIATE = _p("intermediate_states", "setIntermediateStates", bool, doc="keep intermediate states")
 _RRTSTAR = (
-    _RANGE, _GOAL_BIAS,
+    _RANGE,
+    _GOAL_BIAS,
     _p("rewire_factor", "setRewireFactor", float, 1.0, 2.0, "rewiring radius/k multiplier"),
     _p("use_k_nearest", "setKNearest", bool, doc="k-nearest instead of radius neighbourhood"),
     _p("delay_collision_checking", "setDelayCC", bool, doc="check parents lazily in cost order"),
@@ -76,10 +85,22 @@ _RRTSTAR = (
     _p("ordering_batch_size", "setBatchSize", int, 1, 1000000, "batch size of ordered sampling"),
 )
 _KPIECE_BORDER = _p("border_fraction", "setBorderFraction", float, 0.0, 1.0, "share of border expansions")
-_KPIECE_FAIL = _p("failed_expansion_score_factor", "setFailedExpansionCellScoreFactor", float, 0.0, 1.0,
-                  "cell score factor after a failed expansion")
-_KPIECE_VALID = _p("min_valid_path_fraction", "setMinValidPathFraction", float, 0.0, 1.0,
-                   "minimum valid fraction of a motion to keep it")
+_KPIECE_FAIL = _p(
+    "failed_expansion_score_factor",
+    "setFailedExpansionCellScoreFactor",
+    float,
+    0.0,
+    1.0,
+    "cell score factor after a failed expansion",
+)
+_KPIECE_VALID = _p(
+    "min_valid_path_fraction",
+    "setMinValidPathFraction",
+    float,
+    0.0,
+    1.0,
+    "minimum valid fraction of a motion to keep it",
+)
 _FMT = (
     _p("num_samples", "setNumSamples", int, 10, 1000000, "number of samples"),
     _p("radius_multiplier", "setRadiusMultiplier", float, 0.1, 50.0, "connection radius multiplier"),
@@ -100,26 +121,41 @@ _OMPL: dict[str, tuple[str, str, tuple[_Param, ...]]] = {
     "ompl.RRTstar": ("RRTstar", "OMPL RRT* (Karaman & Frazzoli 2011)", _RRTSTAR),
     "ompl.InformedRRTstar": ("InformedRRTstar", "OMPL Informed RRT* (Gammell et al. 2014)", _RRTSTAR),
     "ompl.SORRTstar": ("SORRTstar", "OMPL Sorted RRT* (Gammell et al. 2018)", _RRTSTAR),
-    "ompl.BITstar": ("BITstar", "OMPL Batch Informed Trees (Gammell et al. 2015)", (
-        _p("rewire_factor", "setRewireFactor", float, 1.0, 3.0, "rewiring radius/k multiplier"),
-        _p("samples_per_batch", "setSamplesPerBatch", int, 1, 1000000, "samples per batch"),
-        _p("use_k_nearest", "setUseKNearest", bool, doc="k-nearest instead of radius"),
-        _p("use_graph_pruning", "setPruning", bool, doc="prune the graph on new solutions"),
-        _p("prune_threshold_as_fractional_cost_change", "setPruneThresholdFraction", float, 0.0, 1.0,
-           "fractional cost change that triggers pruning"),
-        _p("drop_unconnected_samples_on_prune", "setDropSamplesOnPrune", bool, doc="drop samples on prune"),
-        _p("stop_on_each_solution_improvement", "setStopOnSolnImprovement", bool, doc="return on improvement"),
-        _p("use_just_in_time_sampling", "setJustInTimeSampling", bool, doc="just-in-time sampling"),
-        _p("find_approximate_solutions", "setConsiderApproximateSolutions", bool, doc="approximate solutions"),
-    )),
-    "ompl.PRM": ("PRM", "OMPL Probabilistic RoadMap (Kavraki et al. 1996)", (
-        _p("max_nearest_neighbors", "setMaxNearestNeighbors", int, 1, 1000, "neighbours per milestone"),)),
+    "ompl.BITstar": (
+        "BITstar",
+        "OMPL Batch Informed Trees (Gammell et al. 2015)",
+        (
+            _p("rewire_factor", "setRewireFactor", float, 1.0, 3.0, "rewiring radius/k multiplier"),
+            _p("samples_per_batch", "setSamplesPerBatch", int, 1, 1000000, "samples per batch"),
+            _p("use_k_nearest", "setUseKNearest", bool, doc="k-nearest instead of radius"),
+            _p("use_graph_pruning", "setPruning", bool, doc="prune the graph on new solutions"),
+            _p(
+                "prune_threshold_as_fractional_cost_change",
+                "setPruneThresholdFraction",
+                float,
+                0.0,
+                1.0,
+                "fractional cost change that triggers pruning",
+            ),
+            _p("drop_unconnected_samples_on_prune", "setDropSamplesOnPrune", bool, doc="drop samples on prune"),
+            _p("stop_on_each_solution_improvement", "setStopOnSolnImprovement", bool, doc="return on improvement"),
+            _p("use_just_in_time_sampling", "setJustInTimeSampling", bool, doc="just-in-time sampling"),
+            _p("find_approximate_solutions", "setConsiderApproximateSolutions", bool, doc="approximate solutions"),
+        ),
+    ),
+    "ompl.PRM": (
+        "PRM",
+        "OMPL Probabilistic RoadMap (Kavraki et al. 1996)",
+        (_p("max_nearest_neighbors", "setMaxNearestNeighbors", int, 1, 1000, "neighbours per milestone"),),
+    ),
     "ompl.PRMstar": ("PRMstar", "OMPL PRM* (Karaman & Frazzoli 2011)", ()),
     "ompl.RRT": ("RRT", "OMPL RRT (LaValle 1998)", (_RANGE, _GOAL_BIAS, _INTERMEDIATE)),
-    "ompl.KPIECE1": ("KPIECE1", "OMPL KPIECE (Sucan & Kavraki 2009)",
-                     (_RANGE, _GOAL_BIAS, _KPIECE_BORDER, _KPIECE_FAIL, _KPIECE_VALID)),
-    "ompl.BKPIECE1": ("BKPIECE1", "OMPL bidirectional KPIECE", (_RANGE, _KPIECE_BORDER, _KPIECE_FAIL,
-                                                                 _KPIECE_VALID)),
+    "ompl.KPIECE1": (
+        "KPIECE1",
+        "OMPL KPIECE (Sucan & Kavraki 2009)",
+        (_RANGE, _GOAL_BIAS, _KPIECE_BORDER, _KPIECE_FAIL, _KPIECE_VALID),
+    ),
+    "ompl.BKPIECE1": ("BKPIECE1", "OMPL bidirectional KPIECE", (_RANGE, _KPIECE_BORDER, _KPIECE_FAIL, _KPIECE_VALID)),
     "ompl.LBKPIECE1": ("LBKPIECE1", "OMPL lazy bidirectional KPIECE", (_RANGE, _KPIECE_BORDER, _KPIECE_VALID)),
     "ompl.FMT": ("FMT", "OMPL Fast Marching Tree (Janson et al. 2015)", _FMT),
     "ompl.BFMT": ("BFMT", "OMPL bidirectional FMT* (Starek et al. 2015)", _FMT),
@@ -129,10 +165,16 @@ _OMPL: dict[str, tuple[str, str, tuple[_Param, ...]]] = {
 _TAMP: dict[str, tuple[str, str, str]] = {
     "birrt": ("planners.birrt", "BiRRT", "Bi-RRT / RRT-Connect (Kuffner & LaValle, ICRA 2000)"),
     "rrtstar": ("planners.rrtstar", "RRTstar", "RRT*, anytime (Karaman & Frazzoli, IJRR 2011)"),
-    "birrtstar": ("planners.birrtstar", "BiRRTstar",
-                  "Bi-RRT*, anytime, informed (Jordan & Perez 2013; Akgun & Stilman 2011)"),
-    "psbirrt": ("planners.psbirrt", "PSBiRRT",
-                "PSBi-RRT: dual-target bias, smoothed bias, ellipse, node correction, θ-cut (interpretation)"),
+    "birrtstar": (
+        "planners.birrtstar",
+        "BiRRTstar",
+        "Bi-RRT*, anytime, informed (Jordan & Perez 2013; Akgun & Stilman 2011)",
+    ),
+    "psbirrt": (
+        "planners.psbirrt",
+        "PSBiRRT",
+        "PSBi-RRT: dual-target bias, smoothed bias, ellipse, node correction, θ-cut (interpretation)",
+    ),
 }
 
 REGISTRY: dict[str, str] = {
@@ -213,8 +255,9 @@ def set_ompl_seed(seed: int) -> None:
         ou.setLogLevel(level)
 
 
-def make_planner(name: str, si: Any, params: Mapping[str, ParamValue] | None = None,
-                 checker: Any = None, seed: int | None = None) -> Any:
+def make_planner(
+    name: str, si: Any, params: Mapping[str, ParamValue] | None = None, checker: Any = None, seed: int | None = None
+) -> Any:
     """Build the planner registered under ``name`` for the OMPL ``SpaceInformation`` ``si``.
 
     Args:

@@ -41,15 +41,26 @@ from planners.sampling import UniformSampler, unit_ball_volume
 from planners.settings import PlannerSettings, setting
 from planners.tree import Tree
 
-__all__ = ["STAR_RANGE_CHECKS", "STAR_RANGE_DOC", "GoalSet", "RRTstar", "RRTstarSettings", "choose_parent",
-           "neighbourhood", "rewire", "rewiring_constants"]
+__all__ = [
+    "STAR_RANGE_CHECKS",
+    "STAR_RANGE_DOC",
+    "GoalSet",
+    "RRTstar",
+    "RRTstarSettings",
+    "choose_parent",
+    "neighbourhood",
+    "rewire",
+    "rewiring_constants",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 #: Default ``range`` of the star planners, in edge-checking resolutions (state checks per full step).
 STAR_RANGE_CHECKS = 15
-STAR_RANGE_DOC = ("maximum length of one tree edge [rad]; None = 15 x the checker's edge resolution "
-                  "(0.15 rad at tamp's 0.01 rad: at most 15 state checks per step)")
+STAR_RANGE_DOC = (
+    "maximum length of one tree edge [rad]; None = 15 x the checker's edge resolution "
+    "(0.15 rad at tamp's 0.01 rad: at most 15 state checks per step)"
+)
 
 
 @dataclass(frozen=True)
@@ -60,17 +71,25 @@ class RRTstarSettings(PlannerSettings):
     range: float | None = setting(None, STAR_RANGE_DOC, low=0.0, low_open=True)
 
     goal_bias: float = setting(0.05, "probability of sampling a goal state (OMPL default)", low=0.0, high=1.0)
-    rewire_factor: float = setting(1.1, "multiplier of the k_rrt / r_rrt lower bounds (OMPL default)",
-                                   low=0.0, low_open=True, high=100.0)
+    rewire_factor: float = setting(
+        1.1, "multiplier of the k_rrt / r_rrt lower bounds (OMPL default)", low=0.0, low_open=True, high=100.0
+    )
     delay_collision_checking: bool = setting(
-        True, "check candidate parents lazily, in ascending cost order, up to the first collision-free one "
-        "(OMPL default); false = check every neighbour cheaper than the best parent so far")
+        True,
+        "check candidate parents lazily, in ascending cost order, up to the first collision-free one "
+        "(OMPL default); false = check every neighbour cheaper than the best parent so far",
+    )
     use_k_nearest: bool = setting(
-        False, "k-nearest neighbourhood (OMPL's default) instead of the radius rule; in 7-D k_rrt*ln(n) "
-        "covers the whole tree for n < ~10^4, so the radius rule is the Panda default")
+        False,
+        "k-nearest neighbourhood (OMPL's default) instead of the radius rule; in 7-D k_rrt*ln(n) "
+        "covers the whole tree for n < ~10^4, so the radius rule is the Panda default",
+    )
     cost_threshold: float | None = setting(
-        None, "stop once the best path length [rad] is <= this; None = use the OMPL objective's threshold "
-        "(default 0: never, run the whole budget)", low=0.0)
+        None,
+        "stop once the best path length [rad] is <= this; None = use the OMPL objective's threshold "
+        "(default 0: never, run the whole budget)",
+        low=0.0,
+    )
 
 
 def rewiring_constants(lower: FloatArray, upper: FloatArray, rewire_factor: float) -> tuple[float, float]:
@@ -82,8 +101,9 @@ def rewiring_constants(lower: FloatArray, upper: FloatArray, rewire_factor: floa
     return k_rrt, r_rrt
 
 
-def neighbourhood(tree: Tree, q: FloatArray, *, use_k: bool, k_rrt: float, r_rrt: float,
-                  max_dist: float) -> tuple[IntArray, FloatArray]:
+def neighbourhood(
+    tree: Tree, q: FloatArray, *, use_k: bool, k_rrt: float, r_rrt: float, max_dist: float
+) -> tuple[IntArray, FloatArray]:
     """RRT* near set of ``q`` in ``tree`` (the node is not in the tree yet) and exact distances."""
     card = len(tree) + 1
     if use_k:
@@ -96,8 +116,18 @@ def neighbourhood(tree: Tree, q: FloatArray, *, use_k: bool, k_rrt: float, r_rrt
     return tree.within(q, radius)
 
 
-def choose_parent(tree: Tree, q: FloatArray, nbrs: IntArray, dist: FloatArray, i_near: int, d_near: float,
-                  check: Any, valid_cache: dict[int, bool], *, lazy: bool = True) -> tuple[int, float]:
+def choose_parent(
+    tree: Tree,
+    q: FloatArray,
+    nbrs: IntArray,
+    dist: FloatArray,
+    i_near: int,
+    d_near: float,
+    check: Any,
+    valid_cache: dict[int, bool],
+    *,
+    lazy: bool = True,
+) -> tuple[int, float]:
     """Lowest-cost collision-free parent of ``q`` among ``nbrs`` (``dist``: their distances [rad]) and
     ``i_near`` (``d_near`` away, its edge already checked). Returns ``(parent, cost-to-come)``.
 
@@ -128,8 +158,7 @@ def choose_parent(tree: Tree, q: FloatArray, nbrs: IntArray, dist: FloatArray, i
     return best_i, best_c
 
 
-def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any,
-           valid_cache: dict[int, bool]) -> int:
+def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any, valid_cache: dict[int, bool]) -> int:
     """Re-parent neighbours through ``i_new`` where that is cheaper and the edge is collision-free. An edge
     is checked only if it would lower the neighbour's cost, and results already in ``valid_cache`` (this
     iteration's choose-parent checks; edges are symmetric) are reused. Returns the number of rewired
@@ -155,8 +184,9 @@ def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any,
     return rewired
 
 
-def star_extend(tree: Tree, x: FloatArray, step: float, check: Any, *, use_k: bool, k_rrt: float, r_rrt: float,
-                lazy: bool) -> tuple[int, bool] | None:
+def star_extend(
+    tree: Tree, x: FloatArray, step: float, check: Any, *, use_k: bool, k_rrt: float, r_rrt: float, lazy: bool
+) -> tuple[int, bool] | None:
     """RRT*'s EXTEND (Karaman & Frazzoli 2011, Alg. 6): steer from the nearest node towards ``x`` by at
     most ``step`` [rad]; if that edge is collision-free, add the new node under its cheapest valid parent
     and rewire its neighbourhood. Returns (new node, whether any neighbour was rewired), or None when
@@ -242,8 +272,16 @@ class RRTstar(NumpyPlanner):
             x = goals.sample_open(rng) if goals.n_open and rng.random() < s.goal_bias else None
             if x is None:
                 x = uniform.sample()
-            added = star_extend(tree, x, rng_max, check, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt,
-                                lazy=s.delay_collision_checking)
+            added = star_extend(
+                tree,
+                x,
+                rng_max,
+                check,
+                use_k=s.use_k_nearest,
+                k_rrt=k_rrt,
+                r_rrt=r_rrt,
+                lazy=s.delay_collision_checking,
+            )
             if added is None:
                 continue
             i_new, changed = added

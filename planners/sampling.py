@@ -76,8 +76,17 @@ class InformedSampler:
     ``max_attempts`` candidates were all rejected (the caller then skips the iteration or falls back).
     """
 
-    def __init__(self, x_s: FloatArray, x_g: FloatArray, lower: FloatArray, upper: FloatArray,
-                 rng: np.random.Generator, *, batch: int = 64, max_attempts: int = 100) -> None:
+    def __init__(
+        self,
+        x_s: FloatArray,
+        x_g: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+        rng: np.random.Generator,
+        *,
+        batch: int = 64,
+        max_attempts: int = 100,
+    ) -> None:
         self.x_s = np.asarray(x_s, dtype=np.float64).copy()
         self.x_g = np.asarray(x_g, dtype=np.float64).copy()
         self.lower = np.asarray(lower, dtype=np.float64)

@@ -63,8 +63,15 @@ class ParamInfo:
     doc: str
 
 
-def setting(default: ParamValue, doc: str, *, low: float | None = None, high: float | None = None,
-            low_open: bool = False, high_open: bool = False) -> Any:
+def setting(
+    default: ParamValue,
+    doc: str,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> Any:
     """Declare a settings field with its default, its allowed range and a one-line doc."""
     rng = None if low is None and high is None else Range(low, high, low_open, high_open)
     return dataclasses.field(default=default, metadata={"range": rng, "doc": doc})
@@ -94,13 +101,18 @@ class PlannerSettings:
     """Settings shared by every tamp planner. Subclasses add their own fields (all with defaults)."""
 
     range: float | None = setting(
-        None, "maximum length of one tree edge [rad]; None = 0.2 x the space's maximum extent "
-        "(OMPL's rule: 2.61 rad on the Panda)", low=0.0, low_open=True)
+        None,
+        "maximum length of one tree edge [rad]; None = 0.2 x the space's maximum extent "
+        "(OMPL's rule: 2.61 rad on the Panda)",
+        low=0.0,
+        low_open=True,
+    )
     max_iterations: int | None = setting(
-        None, "iteration budget (one sample per iteration); None = stop only on the termination condition",
-        low=1)
-    seed: int | None = setting(None, "seed of the planner's numpy Generator; None = fresh entropy", low=0,
-                               high=2**63 - 1)
+        None, "iteration budget (one sample per iteration); None = stop only on the termination condition", low=1
+    )
+    seed: int | None = setting(
+        None, "seed of the planner's numpy Generator; None = fresh entropy", low=0, high=2**63 - 1
+    )
 
     #: ``range = None`` resolves to this fraction of the space's maximum extent (OMPL's
     #: ``magic::MAX_MOTION_LENGTH_AS_SPACE_EXTENT_FRACTION``) ...
@@ -185,12 +197,14 @@ class PlannerSettings:
         for name, raw in (params or {}).items():
             if name not in hints or name.startswith("_"):
                 raise PlannerSettingsError(
-                    f"unknown parameter {name!r} for {cls.__name__}; valid: {', '.join(sorted(valid))}")
+                    f"unknown parameter {name!r} for {cls.__name__}; valid: {', '.join(sorted(valid))}"
+                )
             values[name] = cls._parse(name, raw, hints[name])
         for name, value in overrides.items():
             if name not in valid:
                 raise PlannerSettingsError(
-                    f"unknown parameter {name!r} for {cls.__name__}; valid: {', '.join(sorted(valid))}")
+                    f"unknown parameter {name!r} for {cls.__name__}; valid: {', '.join(sorted(valid))}"
+                )
             values[name] = value
         return cls(**values)
 

@@ -30,8 +30,12 @@ def turning_angle(u: FloatArray, v: FloatArray) -> float:
     return math.acos(max(-1.0, min(1.0, float(u @ v) / (nu * nv))))
 
 
-def theta_cut(path: FloatArray, theta_threshold: float,
-              check_motion: Callable[[FloatArray, FloatArray], bool], max_passes: int = 100) -> FloatArray:
+def theta_cut(
+    path: FloatArray,
+    theta_threshold: float,
+    check_motion: Callable[[FloatArray, FloatArray], bool],
+    max_passes: int = 100,
+) -> FloatArray:
     """Drop nearly-straight waypoints of ``path`` ((m, dof)) where the shortcut is collision-free.
 
     Invariant: every edge of the returned path is either an edge of the input path or a shortcut that

@@ -118,23 +118,38 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
     options = RunOptions(config.seed, config.budget, config.check_simplified, simplify)
     flag = StopFlag()
     with stop_on_sigint(flag):
-        execution = execute(experiments, planners, options, workers=config.workers, scheduler=config.scheduler,
-                            stop=flag, on_record=hooks.on_record, on_experiment=hooks.on_experiment)
+        execution = execute(
+            experiments,
+            planners,
+            options,
+            workers=config.workers,
+            scheduler=config.scheduler,
+            stop=flag,
+            on_record=hooks.on_record,
+            on_experiment=hooks.on_experiment,
+        )
     labels = [p.label for p in planners]
     rank = {label: i for i, label in enumerate(labels)}
     order = {e.key: i for i, e in enumerate(experiments)}
-    records = sorted((r for o in execution.outcomes.values() for r in o.records),
-                     key=lambda r: (order[r.experiment], rank[r.planner], r.trial))
-    logs = {e.key: o.log_text for e in experiments
-            if (o := execution.outcomes.get(e.key)) is not None and o.log_text is not None}
+    records = sorted(
+        (r for o in execution.outcomes.values() for r in o.records),
+        key=lambda r: (order[r.experiment], rank[r.planner], r.trial),
+    )
+    logs = {
+        e.key: o.log_text
+        for e in experiments
+        if (o := execution.outcomes.get(e.key)) is not None and o.log_text is not None
+    }
     summary = summarize(records, labels, _meta(config, simplify, total, execution.interrupted, planners))
     written = write_outputs(out, records, summary, labels, logs)
-    return BenchResult(records, summary, labels, out, written, total, execution.interrupted,
-                       [e.key for e in experiments])
+    return BenchResult(
+        records, summary, labels, out, written, total, execution.interrupted, [e.key for e in experiments]
+    )
 
 
-def _meta(config: BenchConfig, simplify: str, total: int, interrupted: bool,
-          planners: list[PlannerSpec]) -> dict[str, Any]:
+def _meta(
+    config: BenchConfig, simplify: str, total: int, interrupted: bool, planners: list[PlannerSpec]
+) -> dict[str, Any]:
     return {
         "suite": config.suite,
         "seed": config.seed,

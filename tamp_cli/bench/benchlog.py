@@ -55,8 +55,7 @@ def path_array(path: Any, dof: int) -> FloatArray:
     return out
 
 
-def benchmark_check_count(path: Any, space: Any, correct: bool, strict: bool,
-                          recount: Callable[[int], int]) -> int:
+def benchmark_check_count(path: Any, space: Any, correct: bool, strict: bool, recount: Callable[[int], int]) -> int:
     """State checks ``Benchmark`` made after ``solve`` on a solution ``path``: ``path.check()`` at the
     space's segment-count factor, then again at 4x (``correct solution`` and ``... strict``).
 
@@ -72,8 +71,10 @@ def benchmark_check_count(path: Any, space: Any, correct: bool, strict: bool,
             continue
         space.setValidSegmentCountFactor(f)
         try:
-            total += 1 + sum(int(space.validSegmentCount(path.getState(k), path.getState(k + 1)))
-                             for k in range(int(path.getStateCount()) - 1))
+            total += 1 + sum(
+                int(space.validSegmentCount(path.getState(k), path.getState(k + 1)))
+                for k in range(int(path.getStateCount()) - 1)
+            )
         finally:
             space.setValidSegmentCountFactor(factor)
     return total
@@ -106,8 +107,11 @@ def run_extras(record: Any) -> dict[str, str]:
     return extras
 
 
-def inject(benchmark: Any, extras: Mapping[str, Sequence[Mapping[str, str]]],
-           progress: Mapping[str, Sequence[Sequence[Mapping[str, str]]]]) -> int:
+def inject(
+    benchmark: Any,
+    extras: Mapping[str, Sequence[Mapping[str, str]]],
+    progress: Mapping[str, Sequence[Sequence[Mapping[str, str]]]],
+) -> int:
     """Write per-run properties (and progress samples) into the benchmark's recorded experiment.
 
     Args:
@@ -157,8 +161,7 @@ def build_database(logs: Sequence[Path], db_path: Path) -> int:
     if command is None:
         raise RuntimeError(f"{STATS_SCRIPT} is not installed (it ships with the ompl wheel)")
     db_path.unlink(missing_ok=True)
-    done = subprocess.run([*command, *map(str, logs), "-d", str(db_path)], capture_output=True, text=True,
-                          check=False)
+    done = subprocess.run([*command, *map(str, logs), "-d", str(db_path)], capture_output=True, text=True, check=False)
     if done.returncode != 0:
         tail = (done.stderr or done.stdout).strip().splitlines()[-1:] or ["no output"]
         raise RuntimeError(f"{STATS_SCRIPT} failed ({done.returncode}): {tail[0]}")

@@ -73,9 +73,17 @@ class Execution:
     interrupted: bool = False
 
 
-def execute(experiments: list[Experiment], planners: list[PlannerSpec], options: RunOptions, *,
-            workers: int = 1, scheduler: str | None = None, stop: StopFlag | None = None,
-            on_record: OnRecord | None = None, on_experiment: OnExperiment | None = None) -> Execution:
+def execute(
+    experiments: list[Experiment],
+    planners: list[PlannerSpec],
+    options: RunOptions,
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    stop: StopFlag | None = None,
+    on_record: OnRecord | None = None,
+    on_experiment: OnExperiment | None = None,
+) -> Execution:
     """Run every experiment and return their outcomes.
 
     Args:
@@ -113,8 +121,15 @@ def _pool_task(exp: Experiment, planners: list[PlannerSpec], options: RunOptions
     return run_experiment(exp, planners, options, on_run=lambda r: records.put((exp.key, r)))
 
 
-def _in_pool(experiments: list[Experiment], planners: list[PlannerSpec], options: RunOptions, workers: int,
-             stop: StopFlag, on_record: OnRecord | None, on_experiment: OnExperiment | None) -> Execution:
+def _in_pool(
+    experiments: list[Experiment],
+    planners: list[PlannerSpec],
+    options: RunOptions,
+    workers: int,
+    stop: StopFlag,
+    on_record: OnRecord | None,
+    on_experiment: OnExperiment | None,
+) -> Execution:
     import multiprocessing
     from multiprocessing.managers import SyncManager
 
@@ -127,8 +142,7 @@ def _in_pool(experiments: list[Experiment], planners: list[PlannerSpec], options
         records = manager.Queue()
         pool = ctx.Pool(min(workers, len(experiments)) or 1, initializer=_ignore_sigint)
         try:
-            pending = {exp.key: pool.apply_async(_pool_task, (exp, planners, options, records))
-                       for exp in experiments}
+            pending = {exp.key: pool.apply_async(_pool_task, (exp, planners, options, records)) for exp in experiments}
 
             def drain(timeout: float | None) -> None:
                 while True:
@@ -176,22 +190,32 @@ def _client(address: str) -> Any:
     try:
         from dask.distributed import Client
     except ImportError:
-        raise InputError("--scheduler needs Dask: install the optional extra tamp[distributed] "
-                         "(pip install 'tamp[distributed]')") from None
+        raise InputError(
+            "--scheduler needs Dask: install the optional extra tamp[distributed] (pip install 'tamp[distributed]')"
+        ) from None
     try:
         return Client(address, timeout=10, set_as_default=False)  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError, ValueError) as exc:
         raise InputError(f"--scheduler {address}: cannot connect to the Dask scheduler ({exc})") from None
 
 
-def _on_dask(experiments: list[Experiment], planners: list[PlannerSpec], options: RunOptions, address: str,
-             stop: StopFlag, on_record: OnRecord | None, on_experiment: OnExperiment | None) -> Execution:
+def _on_dask(
+    experiments: list[Experiment],
+    planners: list[PlannerSpec],
+    options: RunOptions,
+    address: str,
+    stop: StopFlag,
+    on_record: OnRecord | None,
+    on_experiment: OnExperiment | None,
+) -> Execution:
     execution = Execution()
     client = _client(address)
     tag = uuid.uuid4().hex[:8]
     try:
-        futures = {client.submit(_dask_task, exp, planners, options, key=f"tamp-bench-{tag}-{exp.key}",
-                                 pure=False): exp.key for exp in experiments}
+        futures = {
+            client.submit(_dask_task, exp, planners, options, key=f"tamp-bench-{tag}-{exp.key}", pure=False): exp.key
+            for exp in experiments
+        }
         pending = list(futures)
         while pending and not stop.is_set():
             done = [f for f in pending if f.done()]

@@ -63,8 +63,9 @@ def check_writable(out: Path) -> Path:
     return out
 
 
-def write_outputs(out: Path, records: list[RunRecord], summary: dict[str, Any], planners: list[str],
-                  logs: dict[str, str]) -> Written:
+def write_outputs(
+    out: Path, records: list[RunRecord], summary: dict[str, Any], planners: list[str], logs: dict[str, str]
+) -> Written:
     """Write every output for ``records`` and the complete experiments' ``logs`` (key -> log text).
 
     Raises:

@@ -37,9 +37,15 @@ def distance_rng(seed: int, distance: float) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([int(seed), round(distance * 1e6)]))
 
 
-def sample_pairs(is_valid: Callable[[FloatArray], bool], lower: FloatArray, upper: FloatArray,
-                 distance: float, n: int, seed: int,
-                 max_attempts_per_pair: int = MAX_ATTEMPTS_PER_PAIR) -> list[tuple[FloatArray, FloatArray]]:
+def sample_pairs(
+    is_valid: Callable[[FloatArray], bool],
+    lower: FloatArray,
+    upper: FloatArray,
+    distance: float,
+    n: int,
+    seed: int,
+    max_attempts_per_pair: int = MAX_ATTEMPTS_PER_PAIR,
+) -> list[tuple[FloatArray, FloatArray]]:
     """``n`` pairs ``(start, goal)`` of (dof,) configurations [rad] with ``||goal - start|| = distance``.
 
     Args:
@@ -60,8 +66,9 @@ def sample_pairs(is_valid: Callable[[FloatArray], bool], lower: FloatArray, uppe
     if not distance > 0:
         raise InputError(f"distance {distance:g} rad: distances must be > 0")
     if distance >= diagonal:
-        raise NoPairError(f"distance {distance:g} rad: no start-goal pair reaches it (the joint box's diagonal "
-                          f"is {diagonal:.3f} rad)")
+        raise NoPairError(
+            f"distance {distance:g} rad: no start-goal pair reaches it (the joint box's diagonal is {diagonal:.3f} rad)"
+        )
     rng = distance_rng(seed, distance)
     dof = lower.shape[0]
     pairs: list[tuple[FloatArray, FloatArray]] = []
@@ -71,13 +78,21 @@ def sample_pairs(is_valid: Callable[[FloatArray], bool], lower: FloatArray, uppe
             raise NoPairError(
                 f"distance {distance:g} rad: no valid start-goal pair found after {max_attempts_per_pair} start "
                 f"states x {DIRECTIONS_PER_START} directions (pair {len(pairs) + 1} of {n}); use a shorter "
-                "distance")
+                "distance"
+            )
         pairs.append(pair)
     return pairs
 
 
-def _one_pair(is_valid: Callable[[FloatArray], bool], lower: FloatArray, upper: FloatArray, distance: float,
-              dof: int, rng: np.random.Generator, attempts: int) -> tuple[FloatArray, FloatArray] | None:
+def _one_pair(
+    is_valid: Callable[[FloatArray], bool],
+    lower: FloatArray,
+    upper: FloatArray,
+    distance: float,
+    dof: int,
+    rng: np.random.Generator,
+    attempts: int,
+) -> tuple[FloatArray, FloatArray] | None:
     for _ in range(attempts):
         start = rng.uniform(lower, upper)
         if not is_valid(start):

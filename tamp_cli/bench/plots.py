@@ -40,8 +40,9 @@ def _is_numeric(groups: list[str]) -> bool:
     return True
 
 
-def write_plots(records: Sequence[RunRecord], summary: dict[str, Any], planners: Sequence[str],
-                out: Path) -> list[Path]:
+def write_plots(
+    records: Sequence[RunRecord], summary: dict[str, Any], planners: Sequence[str], out: Path
+) -> list[Path]:
     """Write the three plots into ``out`` (atomically); returns their paths. Nothing is written without runs."""
     if not records:
         return []
@@ -57,8 +58,9 @@ def write_plots(records: Sequence[RunRecord], summary: dict[str, Any], planners:
     for planner in planners:
         rates = [100.0 * (results[g][planner]["success_rate"] or 0.0) for g in groups]
         ax.plot(xs, rates, marker="o", label=planner)
-    ax.set(xlabel=xlabel, ylabel="successful paths [%]", title="Success (exact and independently valid)",
-           ylim=(-2, 102))
+    ax.set(
+        xlabel=xlabel, ylabel="successful paths [%]", title="Success (exact and independently valid)", ylim=(-2, 102)
+    )
     _finish(ax, xs, labels, numeric)
     written.append(_save(fig, out / PLOT_FILES[0], plt))
 
@@ -67,10 +69,17 @@ def write_plots(records: Sequence[RunRecord], summary: dict[str, Any], planners:
         raw = [results[g][planner]["mean_path_length"] for g in groups]
         simple = [results[g][planner]["mean_simplified_length"] for g in groups]
         color = f"C{k % 10}"
-        ax.plot(xs, [v if v is not None else float("nan") for v in raw], marker="o", color=color,
-                label=f"{planner} (raw)")
-        ax.plot(xs, [v if v is not None else float("nan") for v in simple], marker=".", linestyle="--",
-                color=color, label=f"{planner} (simplified)")
+        ax.plot(
+            xs, [v if v is not None else float("nan") for v in raw], marker="o", color=color, label=f"{planner} (raw)"
+        )
+        ax.plot(
+            xs,
+            [v if v is not None else float("nan") for v in simple],
+            marker=".",
+            linestyle="--",
+            color=color,
+            label=f"{planner} (simplified)",
+        )
     ax.set(xlabel=xlabel, ylabel="mean path length [rad]", title="Path length of successful runs")
     _finish(ax, xs, labels, numeric)
     written.append(_save(fig, out / PLOT_FILES[1], plt))

@@ -80,9 +80,13 @@ class RunOptions:
     simplify: str = "light"
 
 
-def run_experiment(experiment: Experiment, planners: list[PlannerSpec], options: RunOptions,
-                   on_run: Callable[[RunRecord], None] | None = None,
-                   should_stop: Callable[[], bool] | None = None) -> ExperimentOutcome:
+def run_experiment(
+    experiment: Experiment,
+    planners: list[PlannerSpec],
+    options: RunOptions,
+    on_run: Callable[[RunRecord], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> ExperimentOutcome:
     """Benchmark ``planners`` on ``experiment`` and return its records and log.
 
     Args:
@@ -96,8 +100,14 @@ def run_experiment(experiment: Experiment, planners: list[PlannerSpec], options:
 class _Session:
     """One ``ot.Benchmark`` over one experiment (the state the two events share)."""
 
-    def __init__(self, experiment: Experiment, planners: list[PlannerSpec], options: RunOptions,
-                 on_run: Callable[[RunRecord], None] | None, should_stop: Callable[[], bool] | None) -> None:
+    def __init__(
+        self,
+        experiment: Experiment,
+        planners: list[PlannerSpec],
+        options: RunOptions,
+        on_run: Callable[[RunRecord], None] | None,
+        should_stop: Callable[[], bool] | None,
+    ) -> None:
         self.exp = experiment
         self.specs = {spec.label: spec for spec in planners}
         self.order = [spec.label for spec in planners]
@@ -143,8 +153,7 @@ class _Session:
                 bench.addPlanner(planner)
             bench.setPreRunEvent(self._pre_run)
             bench.setPostRunEvent(self._post_run)
-            request = ot.Request(float(budget.time_limit_s), 4096.0, len(self.exp.queries), 0.05, False, False,
-                                 False)
+            request = ot.Request(float(budget.time_limit_s), 4096.0, len(self.exp.queries), 0.05, False, False, False)
             try:
                 bench.benchmark(request)
             except BenchInterrupted:
@@ -191,9 +200,17 @@ class _Session:
             checks, iterations, in_checks = int(stats.n_checks), int(stats.iterations), float(stats.time_in_checks_s)
         else:
             total = len(self.timed.durations)
-            own = 0 if path is None else benchmark_check_count(
-                path, self.space, run["correct solution BOOLEAN"] == "1",
-                run["correct solution strict BOOLEAN"] == "1", lambda f: self._recount(path, f))
+            own = (
+                0
+                if path is None
+                else benchmark_check_count(
+                    path,
+                    self.space,
+                    run["correct solution BOOLEAN"] == "1",
+                    run["correct solution strict BOOLEAN"] == "1",
+                    lambda f: self._recount(path, f),
+                )
+            )
             checks, iterations = max(0, total - own), -1
             in_checks = float(sum(self.timed.durations[:checks]))
         record = self._measure(label, spec, query, run, solved, path, raw, checks, iterations, in_checks)
@@ -219,8 +236,19 @@ class _Session:
         return len(self.timed.durations) - before
 
     # ------------------------------------------------------------------------------ measurements
-    def _measure(self, label: str, spec: PlannerSpec, query: Any, run: Any, solved: bool, path: Any,
-                 raw: Any, checks: int, iterations: int, in_checks: float) -> RunRecord:
+    def _measure(
+        self,
+        label: str,
+        spec: PlannerSpec,
+        query: Any,
+        run: Any,
+        solved: bool,
+        path: Any,
+        raw: Any,
+        checks: int,
+        iterations: int,
+        in_checks: float,
+    ) -> RunRecord:
         from ompl import geometric as og
 
         from planners.registry import set_ompl_seed
@@ -236,8 +264,10 @@ class _Session:
         if solved and raw is not None:
             raw_length = float(np.linalg.norm(np.diff(raw, axis=0), axis=1).sum())
             t0 = time.perf_counter()
-            if (np.abs(raw[0] - query.start).max() > _START_TOLERANCE
-                    or np.abs(raw[-1] - query.goal).max() > _START_TOLERANCE):
+            if (
+                np.abs(raw[0] - query.start).max() > _START_TOLERANCE
+                or np.abs(raw[-1] - query.goal).max() > _START_TOLERANCE
+            ):
                 reason = "the path does not join the query's start and goal"
             else:
                 check = validate_path(self.world, raw)
@@ -254,17 +284,35 @@ class _Session:
             if self.options.check_simplified:
                 simplified_valid = bool(validate_path(self.world, simple).ok)
         return RunRecord(
-            planner=label, planner_base=spec.registry_name, suite=self.exp.suite, group=self.exp.group,
-            experiment=self.exp.key, problem=query.problem, trial=query.trial, seed=self.options.seed,
-            run_seed=self._seed, solved=solved, approximate=run["status ENUM"] == "5", valid_independent=valid,
-            success=solved and valid, status=status_name(int(run["status ENUM"])), time_s=float(run["time REAL"]),
-            raw_length=raw_length, simplified_length=simplified_length,
-            simplified_valid_independent=simplified_valid, raw_waypoints=0 if raw is None else len(raw),
-            simplified_waypoints=simplified_waypoints, collision_checks=checks, iterations=iterations,
-            time_in_checks_s=in_checks, simplify_time_s=simplify_time, validate_time_s=validate_time,
+            planner=label,
+            planner_base=spec.registry_name,
+            suite=self.exp.suite,
+            group=self.exp.group,
+            experiment=self.exp.key,
+            problem=query.problem,
+            trial=query.trial,
+            seed=self.options.seed,
+            run_seed=self._seed,
+            solved=solved,
+            approximate=run["status ENUM"] == "5",
+            valid_independent=valid,
+            success=solved and valid,
+            status=status_name(int(run["status ENUM"])),
+            time_s=float(run["time REAL"]),
+            raw_length=raw_length,
+            simplified_length=simplified_length,
+            simplified_valid_independent=simplified_valid,
+            raw_waypoints=0 if raw is None else len(raw),
+            simplified_waypoints=simplified_waypoints,
+            collision_checks=checks,
+            iterations=iterations,
+            time_in_checks_s=in_checks,
+            simplify_time_s=simplify_time,
+            validate_time_s=validate_time,
             graph_states=int(run["graph states INTEGER"]),
             requested_distance=self.exp.distance if self.exp.distance is not None else nan,
-            start_goal_distance=query.distance, invalid_reason=reason,
+            start_goal_distance=query.distance,
+            invalid_reason=reason,
         )
 
 

@@ -45,12 +45,16 @@ def ablation_flags(registry_name: str) -> list[str]:
     settings = getattr(cls, "Settings", None)
     if settings is None or not dataclasses.is_dataclass(settings):
         return []
-    return [f.name for f in dataclasses.fields(settings)
-            if f.default is True and str(f.metadata.get("doc", "")).startswith(_MECHANISM_DOC)]
+    return [
+        f.name
+        for f in dataclasses.fields(settings)
+        if f.default is True and str(f.metadata.get("doc", "")).startswith(_MECHANISM_DOC)
+    ]
 
 
-def resolve_planners(names: tuple[str, ...] | list[str], *, params: tuple[str, ...] | list[str] = (),
-                     ablate: bool = False) -> list[PlannerSpec]:
+def resolve_planners(
+    names: tuple[str, ...] | list[str], *, params: tuple[str, ...] | list[str] = (), ablate: bool = False
+) -> list[PlannerSpec]:
     """The planner configurations to benchmark, the reference first, each label once.
 
     Args:

@@ -11,8 +11,14 @@ from tamp_cli.bench.pairs import sample_pairs
 from tamp_cli.bench.spec import BenchConfig, Experiment, Query
 from tamp_cli.errors import InputError
 
-__all__ = ["default_mbm_path", "default_scenario", "distance_label", "find_mbm_sets", "mbm_experiments",
-           "table_experiments"]
+__all__ = [
+    "default_mbm_path",
+    "default_scenario",
+    "distance_label",
+    "find_mbm_sets",
+    "mbm_experiments",
+    "table_experiments",
+]
 
 _REPO = Path(__file__).resolve().parents[2]
 
@@ -55,16 +61,25 @@ def table_experiments(config: BenchConfig) -> list[Experiment]:
     with World(spec) as world:
         checker = CollisionChecker(world)
         for distance, label in zip(config.distances, labels, strict=True):
-            pairs = sample_pairs(checker.is_valid, checker.lower, checker.upper, distance, config.trials,
-                                 config.seed)
+            pairs = sample_pairs(checker.is_valid, checker.lower, checker.upper, distance, config.trials, config.seed)
             problem = f"d={label}"
             queries = tuple(Query(problem, k, s, g) for k, (s, g) in enumerate(pairs))
-            experiments.append(Experiment(
-                key=f"table-d{label}", suite="table", group=label, name=f"{scenario.name}_d{label}",
-                world_spec=spec, queries=queries, distance=distance,
-                parameters=(("start_goal_distance", "REAL", repr(float(distance))),
-                            ("pairs", "INTEGER", str(config.trials)), ("pair_seed", "INTEGER", str(config.seed))),
-            ))
+            experiments.append(
+                Experiment(
+                    key=f"table-d{label}",
+                    suite="table",
+                    group=label,
+                    name=f"{scenario.name}_d{label}",
+                    world_spec=spec,
+                    queries=queries,
+                    distance=distance,
+                    parameters=(
+                        ("start_goal_distance", "REAL", repr(float(distance))),
+                        ("pairs", "INTEGER", str(config.trials)),
+                        ("pair_seed", "INTEGER", str(config.seed)),
+                    ),
+                )
+            )
     return experiments
 
 
@@ -80,8 +95,9 @@ def find_mbm_sets(path: Path) -> list[Path]:
         return [path]
     sets = sorted(p for p in path.iterdir() if p.is_dir() and _has_problems(p))
     if not sets:
-        raise InputError(f"{path}: no MotionBenchMaker problems (sceneNNNN.yaml + requestNNNN.yaml) in it or "
-                         "its sub-folders")
+        raise InputError(
+            f"{path}: no MotionBenchMaker problems (sceneNNNN.yaml + requestNNNN.yaml) in it or its sub-folders"
+        )
     return sets
 
 
@@ -113,10 +129,19 @@ def mbm_experiments(config: BenchConfig) -> list[Experiment]:
             start = np.array(problem.start, dtype=np.float64)
             goal = np.array(problem.goal, dtype=np.float64)
             queries = tuple(Query(name, k, start, goal) for k in range(config.trials))
-            experiments.append(Experiment(
-                key=f"mbm-{problem.set_name}-{index:04d}", suite="mbm", group=problem.set_name,
-                name=f"mbm_{problem.set_name}_{index:04d}", world_spec=spec, queries=queries,
-                parameters=(("problem_set", "VARCHAR(128)", problem.set_name), ("problem_index", "INTEGER", str(index)),
-                            ("start_goal_distance", "REAL", repr(float(np.linalg.norm(goal - start))))),
-            ))
+            experiments.append(
+                Experiment(
+                    key=f"mbm-{problem.set_name}-{index:04d}",
+                    suite="mbm",
+                    group=problem.set_name,
+                    name=f"mbm_{problem.set_name}_{index:04d}",
+                    world_spec=spec,
+                    queries=queries,
+                    parameters=(
+                        ("problem_set", "VARCHAR(128)", problem.set_name),
+                        ("problem_index", "INTEGER", str(index)),
+                        ("start_goal_distance", "REAL", repr(float(np.linalg.norm(goal - start)))),
+                    ),
+                )
+            )
     return experiments

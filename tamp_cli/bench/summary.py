@@ -24,8 +24,13 @@ __all__ = ["ALL_GROUPS", "SCHEMA_VERSION", "group_order", "summarize", "summary_
 SCHEMA_VERSION = 1
 #: Group name of the aggregate over every group.
 ALL_GROUPS = "all"
-_RATIO_FIELDS = ("median_time_s", "mean_time_s", "median_collision_checks", "mean_path_length",
-                 "mean_simplified_length")
+_RATIO_FIELDS = (
+    "median_time_s",
+    "mean_time_s",
+    "median_collision_checks",
+    "mean_path_length",
+    "mean_simplified_length",
+)
 
 
 def _median(values: Sequence[float]) -> float | None:
@@ -94,7 +99,8 @@ def summarize(records: Sequence[RunRecord], planners: Sequence[str], meta: dict[
         for cell in cells.values():
             for name in _RATIO_FIELDS:
                 cell[name.removesuffix("_s") + "_ratio"] = (
-                    _ratio(cell[name], reference[name]) if reference is not None else None)
+                    _ratio(cell[name], reference[name]) if reference is not None else None
+                )
         table[group] = cells
     return {
         "schema": SCHEMA_VERSION,

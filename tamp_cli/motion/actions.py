@@ -84,8 +84,10 @@ class ActionPlanner:
         grasps = grasp_candidates(w.client, body, self.sizes[obj], self.kinds[obj], lo[2], lane_hits)
         if not grasps:
             in_the_way = [w.name_of(b) for b, _ in lane_hits.most_common() if w.name_of(b) in w.movable]
-            why = f"the fingers' way down is blocked by {', '.join(in_the_way)}" if in_the_way else (
-                "rays found nothing to hold between the fingers, or the finger lanes are blocked"
+            why = (
+                f"the fingers' way down is blocked by {', '.join(in_the_way)}"
+                if in_the_way
+                else ("rays found nothing to hold between the fingers, or the finger lanes are blocked")
             )
             return ActionMotion(
                 failure=MotionFailure(
@@ -165,14 +167,18 @@ class ActionPlanner:
         n_tried = min(len(grasps), ctx.settings.max_candidates)
         in_the_way = [b for b, _ in blockers.most_common()]
         if in_the_way:
-            message = (f"{action}: {obj!r} cannot be grasped: {', '.join(in_the_way)} in the way "
-                       f"({n_tried} grasps tried: {summary})")
+            message = (
+                f"{action}: {obj!r} cannot be grasped: {', '.join(in_the_way)} in the way "
+                f"({n_tried} grasps tried: {summary})"
+            )
             kind = FailureKind.BLOCKED
         else:
             reach = math.dist(self._shoulder(), grasps[0].position_m)
-            message = (f"{action}: {obj!r} is unreachable: no collision-free grasp among {n_tried} tried "
-                       f"({summary}); it is {reach:.2f} m from the shoulder, the Panda reaches about "
-                       f"{PANDA_REACH_M:.2f} m")
+            message = (
+                f"{action}: {obj!r} is unreachable: no collision-free grasp among {n_tried} tried "
+                f"({summary}); it is {reach:.2f} m from the shoulder, the Panda reaches about "
+                f"{PANDA_REACH_M:.2f} m"
+            )
             kind = FailureKind.UNREACHABLE
         return ActionMotion(failure=MotionFailure(kind, message, in_the_way))
 

@@ -18,7 +18,7 @@ RELEASE_CLEARANCE_M = 0.03
 
 
 def release_poses(
-ap: ActionPlanner, obj: str, bin_name: str, obj_quat: Quat, bottom_below_frame: float
+    ap: ActionPlanner, obj: str, bin_name: str, obj_quat: Quat, bottom_below_frame: float
 ) -> list[tuple[Vec3, Quat]]:
     """Release poses of ``obj``'s frame above ``bin_name``, lowest landing spot first.
 
@@ -55,8 +55,9 @@ ap: ActionPlanner, obj: str, bin_name: str, obj_quat: Quat, bottom_below_frame: 
         poses.append(((x, y, z), obj_quat))
     return poses[: ap.ctx.settings.max_candidates]
 
+
 def pile_height(
-ap: ActionPlanner, obj: str, xy: tuple[float, float], half: tuple[float, float], rim: float, floor: float
+    ap: ActionPlanner, obj: str, xy: tuple[float, float], half: tuple[float, float], rim: float, floor: float
 ) -> float:
     """Highest point of what lies in the bin under a footprint centred at ``xy`` [m] (the floor if empty)."""
     w = ap.world
@@ -72,6 +73,7 @@ ap: ActionPlanner, obj: str, xy: tuple[float, float], half: tuple[float, float],
         if hit[0] not in (-1, held) and w.name_of(hit[0]) in w.movable:
             top = max(top, float(hit[3][2]))
     return top
+
 
 def drop_into(ap: ActionPlanner, obj: str, bin_name: str, pos: Vec3, quat: Quat, bottom_below_frame: float) -> None:
     """Estimate where the released object comes to rest (synced from physics after execution)."""

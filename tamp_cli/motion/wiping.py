@@ -88,13 +88,9 @@ def wipe_table(ap: ActionPlanner, index: int, action: str, table: str, sponge: s
         lower = ctx.line(index, "lower sponge", ik.q, [hover_pos, down_pos], tool_quat)
         if not lower.ok or lower.path is None:
             return _motion(
-                failure=MotionFailure(
-                    FailureKind.UNREACHABLE, f"{action}: lowering the sponge failed ({lower.reason})"
-                )
+                failure=MotionFailure(FailureKind.UNREACHABLE, f"{action}: lowering the sponge failed ({lower.reason})")
             )
-        strokes = ctx.line(
-            index, "wipe strokes", lower.path[-1], [tcp(p, contact_z)[0] for p in corners], tool_quat
-        )
+        strokes = ctx.line(index, "wipe strokes", lower.path[-1], [tcp(p, contact_z)[0] for p in corners], tool_quat)
         if not strokes.ok or strokes.path is None:
             return _motion(
                 failure=MotionFailure(
@@ -110,9 +106,7 @@ def wipe_table(ap: ActionPlanner, index: int, action: str, table: str, sponge: s
         )
     contact = frozenset({sponge, table})
     segments += [
-        Segment(
-            index, action, "move sponge to the table", SegmentKind.FREE, move.path, sponge, finger_opening_m=0.0
-        ),
+        Segment(index, action, "move sponge to the table", SegmentKind.FREE, move.path, sponge, finger_opening_m=0.0),
         Segment(index, action, "lower sponge", SegmentKind.CARTESIAN, lower.path, sponge, contact, 0.0),
         Segment(index, action, "wipe strokes", SegmentKind.WIPE, strokes.path, sponge, contact, 0.0),
         Segment(index, action, "raise sponge", SegmentKind.CARTESIAN, raise_.path, sponge, contact, 0.0),
@@ -122,6 +116,7 @@ def wipe_table(ap: ActionPlanner, index: int, action: str, table: str, sponge: s
     if not back.ok:
         return back
     return _motion(segments + back.segments)
+
 
 def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Vec3, quat: Quat) -> ActionMotion:
     """Put the held ``obj`` down at ``pos``/``quat`` (its frame) on the table, then retreat."""
@@ -147,9 +142,7 @@ def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Ve
         lower = ctx.line(index, f"put {obj} down", ik.q, [tcp_up, tcp_down], tcp_quat)
     if not lower.ok or lower.path is None:
         return _motion(
-            failure=MotionFailure(
-                FailureKind.UNREACHABLE, f"{action}: putting {obj!r} down failed ({lower.reason})"
-            )
+            failure=MotionFailure(FailureKind.UNREACHABLE, f"{action}: putting {obj!r} down failed ({lower.reason})")
         )
     q_down = lower.path[-1]
     w.set_joints(q_down)
@@ -158,9 +151,7 @@ def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Ve
         retreat = ctx.line(index, "retreat", q_down, [tcp_down, tcp_up], tcp_quat)
     if not retreat.ok or retreat.path is None:
         return _motion(
-            failure=MotionFailure(
-                FailureKind.UNREACHABLE, f"{action}: retreat from {obj!r} failed ({retreat.reason})"
-            )
+            failure=MotionFailure(FailureKind.UNREACHABLE, f"{action}: retreat from {obj!r} failed ({retreat.reason})")
         )
     w.set_joints(retreat.path[-1])
     return _motion(
@@ -176,9 +167,7 @@ def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Ve
                 frozenset({obj, table}),
                 0.0,
             ),
-            Segment(
-                index, action, f"release {obj}", SegmentKind.OPEN, q_down[None, :], obj, frozenset({obj, table})
-            ),
+            Segment(index, action, f"release {obj}", SegmentKind.OPEN, q_down[None, :], obj, frozenset({obj, table})),
             Segment(index, action, "retreat", SegmentKind.CARTESIAN, retreat.path, obj, frozenset({obj})),
         ]
     )

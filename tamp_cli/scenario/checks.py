@@ -129,8 +129,7 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
     if clean is not None:
         if clean.table != scenario.table.name:
             raise UnknownNameError(
-                f"{locate(['goals', 'clean', 'table'])}: unknown table {clean.table!r}; "
-                f"valid: {scenario.table.name}"
+                f"{locate(['goals', 'clean', 'table'])}: unknown table {clean.table!r}; valid: {scenario.table.name}"
             )
         if clean.after != "all":
             for j, dep in enumerate(clean.after):
@@ -183,9 +182,7 @@ def find_dependency_cycle(scenario: Scenario, locate: Locator) -> None:
 def _check_geometry(scenario: Scenario, locate: Locator) -> None:
     table = scenario.table
     if not yaw_only(table.pose):
-        raise ScenarioError(
-            f"{locate(['table', 'pose', 'quat_xyzw'])}: the table must stand upright (rotate about z)"
-        )
+        raise ScenarioError(f"{locate(['table', 'pose', 'quat_xyzw'])}: the table must stand upright (rotate about z)")
     top_z = table.pose.position_m[2]
     if top_z <= table.size_m[2]:
         raise ScenarioError(
@@ -200,17 +197,13 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
             (a.center_xy_m[0] + a.size_xy_m[0] / 2, a.center_xy_m[1] + a.size_xy_m[1] / 2, top_z),
         )
         if not area.inside_xy(top):
-            raise ScenarioError(
-                f"{locate(['table', 'wipe_area'])}: the wipe area extends beyond the table top"
-            )
+            raise ScenarioError(f"{locate(['table', 'wipe_area'])}: the wipe area extends beyond the table top")
 
     bodies: list[tuple[str, list[int | str], Box]] = []
     for i, b in enumerate(scenario.bins):
         loc: list[int | str] = ["bins", i, "pose"]
         if not yaw_only(b.pose):
-            raise ScenarioError(
-                f"{locate([*loc, 'quat_xyzw'])}: bin {b.name!r} must stand upright (rotate about z)"
-            )
+            raise ScenarioError(f"{locate([*loc, 'quat_xyzw'])}: bin {b.name!r} must stand upright (rotate about z)")
         box = bottom_box(b.pose, b.size_m)
         z = b.pose.position_m[2]
         on_floor = abs(z) <= SUPPORT_TOLERANCE_M
@@ -232,9 +225,7 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
     placed: list[tuple[str, list[int | str], Box]] = []
     for name, loc, pose, size in resting:
         if not yaw_only(pose):
-            raise ScenarioError(
-                f"{locate([*loc, 'pose', 'quat_xyzw'])}: {name!r} must stand upright (rotate about z)"
-            )
+            raise ScenarioError(f"{locate([*loc, 'pose', 'quat_xyzw'])}: {name!r} must stand upright (rotate about z)")
         box = bottom_box(pose, size)
         if not box.inside_xy(top):
             raise ScenarioError(

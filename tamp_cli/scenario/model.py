@@ -78,9 +78,7 @@ class TableSpec(StrictModel):
     name: Name
     size_m: Size3 = Field(description="top slab extents [m]: length x, width y, thickness z")
     pose: Pose = Field(description="centre of the top surface [m]; its z is the table height")
-    wipe_area: WipeArea | None = Field(
-        default=None, description="area to wipe; the whole top surface when omitted"
-    )
+    wipe_area: WipeArea | None = Field(default=None, description="area to wipe; the whole top surface when omitted")
 
 
 class BinSpec(StrictModel):
@@ -185,9 +183,7 @@ class PlanningSpec(StrictModel):
     """Planning settings; the CLI options of the same name override them."""
 
     planner: str = Field(default="psbirrt", description="motion planner name (see `tamp planners`)")
-    time_limit_s: Annotated[float, Field(gt=0.0)] = Field(
-        default=5.0, description="time limit per motion query [s]"
-    )
+    time_limit_s: Annotated[float, Field(gt=0.0)] = Field(default=5.0, description="time limit per motion query [s]")
     seed: Annotated[int, Field(ge=0)] = Field(default=0, description="seed of every random generator")
     params: dict[str, float | int | bool | str] = Field(
         default_factory=dict, description="planner settings, as for `--param NAME=VALUE`"

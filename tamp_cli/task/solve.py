@@ -63,13 +63,10 @@ def solve_model(model: TaskModel) -> TaskPlan:
     solved = (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY)
     if result.status not in solved or result.plan is None:
         reason = result.status.name.lower().replace("_", " ")
-        blocked = ", ".join(
-            f"{above} must leave {below} first" for below, above in sorted(model.facts.blocked)
-        )
+        blocked = ", ".join(f"{above} must leave {below} first" for below, above in sorted(model.facts.blocked))
         raise NoPlanError(
             f"task {model.problem.name!r}: Fast Downward found no plan ({reason}); "
-            f"check the goals and the `after:` constraints"
-            + (f" against the geometry ({blocked})" if blocked else "")
+            f"check the goals and the `after:` constraints" + (f" against the geometry ({blocked})" if blocked else "")
         )
     actions = tuple(
         TaskAction(ai.action.name, tuple(str(p) for p in ai.actual_parameters)) for ai in result.plan.actions

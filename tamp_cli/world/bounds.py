@@ -214,10 +214,14 @@ def model_key(world: World) -> tuple[object, ...]:
     if key is None:
         c, r = world.client, world.robot
         links = range(pb.BASE_LINK, pybullet.getNumJoints(r, physicsClientId=c))
-        shapes = tuple(tuple(tuple(s[1:]) for s in pybullet.getCollisionShapeData(r, i, physicsClientId=c))
-                       for i in links)
-        joints = tuple(tuple(pybullet.getJointInfo(r, j, physicsClientId=c)[k] for k in _JOINT_FIELDS)
-                       for j in links if j != pb.BASE_LINK)
+        shapes = tuple(
+            tuple(tuple(s[1:]) for s in pybullet.getCollisionShapeData(r, i, physicsClientId=c)) for i in links
+        )
+        joints = tuple(
+            tuple(pybullet.getJointInfo(r, j, physicsClientId=c)[k] for k in _JOINT_FIELDS)
+            for j in links
+            if j != pb.BASE_LINK
+        )
         inertial = tuple(tuple(pybullet.getDynamicsInfo(r, i, physicsClientId=c)[3:5]) for i in links)
         key = (shapes, joints, inertial, tuple(world.geometric_links))
         _MODEL_KEYS[world] = key
@@ -269,8 +273,9 @@ def _held_capsule(world: World) -> Capsule | None:
     c, body = world.client, att.body
     base_pos, base_quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=c)
     # World pose of the hand implied by the attachment: hand = object * inverse(object in hand).
-    hand = pybullet.multiplyTransforms(base_pos, base_quat, *pybullet.invertTransform(
-        att.position_in_hand_m, att.quat_in_hand_xyzw))
+    hand = pybullet.multiplyTransforms(
+        base_pos, base_quat, *pybullet.invertTransform(att.position_in_hand_m, att.quat_in_hand_xyzw)
+    )
     to_hand = pybullet.invertTransform(*hand)
     centres, radii = [], []
     for link in range(pb.BASE_LINK, pybullet.getNumJoints(body, physicsClientId=c)):
@@ -348,8 +353,11 @@ def body_boxes(world: World, body: int) -> Boxes:
         parts = [_primitive_half(s) for s in shapes]
         if all(h is not None for h in parts):
             poses = [pybullet.multiplyTransforms(*frame, s[_SHAPE_POSITION], s[_SHAPE_ORIENTATION]) for s in shapes]
-            boxes = Boxes(np.array([p[0] for p in poses], dtype=float), np.array([rotation(p[1]) for p in poses]),
-                          np.array(parts, dtype=float))
+            boxes = Boxes(
+                np.array([p[0] for p in poses], dtype=float),
+                np.array([rotation(p[1]) for p in poses]),
+                np.array(parts, dtype=float),
+            )
             box_lo, box_hi = boxes.aabb()
             if np.all(box_lo >= lo - 1e-3) and np.all(box_hi <= hi + 1e-3):
                 centres += list(boxes.centre)
@@ -359,5 +367,8 @@ def body_boxes(world: World, body: int) -> Boxes:
         centres.append((lo + hi) / 2)
         rotations.append(np.eye(3))
         halves.append((hi - lo) / 2)
-    return Boxes(np.array(centres, dtype=float).reshape(-1, 3), np.array(rotations, dtype=float).reshape(-1, 3, 3),
-                 np.array(halves, dtype=float).reshape(-1, 3))
+    return Boxes(
+        np.array(centres, dtype=float).reshape(-1, 3),
+        np.array(rotations, dtype=float).reshape(-1, 3, 3),
+        np.array(halves, dtype=float).reshape(-1, 3),
+    )

@@ -177,4 +177,3 @@ class CollisionFilters:
         self.skip = skip
         self.ignored_bodies = ignored
         self.version += 1
-

@@ -144,8 +144,9 @@ def solve_ik(
                 sigma = _SEED_SIGMA_RAD[min(k // 4, len(_SEED_SIGMA_RAD) - 1)]
                 seed = np.clip(home + rng.normal(0.0, sigma, size=7), lower, upper)
             attempts += 1
-            q, status, p_err, r_err = _solve_from(world, checker, pos, quat, seed, pos_tol_m, rot_tol_rad,
-                                                  max_iterations, residual_threshold)
+            q, status, p_err, r_err = _solve_from(
+                world, checker, pos, quat, seed, pos_tol_m, rot_tol_rad, max_iterations, residual_threshold
+            )
             score = (_RANK[status], p_err + r_err * 0.1)
             if best is None or score < (best[0], best[1]):
                 best = (score[0], score[1], status, q, p_err, r_err)

@@ -112,8 +112,9 @@ class Kinematics(HoldsWorld):
         rs, ts = self._measured()
         fr, ft = self.frames(q[None])
         idx = [0, *self.computed]
-        return bool(np.abs(fr[0, idx] - rs[idx]).max() < _FK_TOLERANCE
-                    and np.abs(ft[0, idx] - ts[idx]).max() < _FK_TOLERANCE)
+        return bool(
+            np.abs(fr[0, idx] - rs[idx]).max() < _FK_TOLERANCE and np.abs(ft[0, idx] - ts[idx]).max() < _FK_TOLERANCE
+        )
 
     def chain(self, frame_a: int, frame_b: int) -> tuple[int, list[int], list[float]] | None:
         """How one frame moves relative to the other, if only arm revolute joints (and fixed ones) do.

@@ -99,7 +99,8 @@ class PairTable(HoldsWorld):
         q = np.array(robot.HOME_Q, dtype=float)
         q[self.columns] = values
         w.set_joints(q)
-        points = pybullet.getClosestPoints(w.robot, w.robot, SEARCH_M, linkIndexA=self.link_a,
-                                           linkIndexB=self.link_b, physicsClientId=w.client)
+        points = pybullet.getClosestPoints(
+            w.robot, w.robot, SEARCH_M, linkIndexA=self.link_a, linkIndexB=self.link_b, physicsClientId=w.client
+        )
         distances = [float(p[pb.CONTACT_DISTANCE]) for p in points]
         return min([SEARCH_M, *distances])

@@ -238,8 +238,9 @@ class Prefilter(HoldsWorld):
         for p, link in self._rigid_pairs:
             assert w.attached is not None
             # Fixed to the hand, like the held object: their distance is the same at every state.
-            points = pybullet.getClosestPoints(w.robot, w.attached.body, _RIGID_SEARCH_M, linkIndexA=link,
-                                               physicsClientId=w.client)
+            points = pybullet.getClosestPoints(
+                w.robot, w.attached.body, _RIGID_SEARCH_M, linkIndexA=link, physicsClientId=w.client
+            )
             d = min([_RIGID_SEARCH_M, *(float(x[pb.CONTACT_DISTANCE]) for x in points)])
             self.pair_floor[p] = d - _RIGID_NOISE_M
         return True
@@ -263,8 +264,9 @@ class Prefilter(HoldsWorld):
             lower[:, self.box_query] = self._box_bounds(a, b, mid, swept)
         return ~(lower > PREFILTER_MARGIN_M)
 
-    def _pair_bounds(self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray],
-                     qs: FloatArray) -> FloatArray:
+    def _pair_bounds(
+        self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray], qs: FloatArray
+    ) -> FloatArray:
         """Lower bounds (n, n_pair_tests) [m] of capsule-vs-capsule distances (a, b, mid: (3, n, K)).
 
         The capsules' bounding balls (midpoint, radius + half length): first as swept over the whole batch,
@@ -292,8 +294,9 @@ class Prefilter(HoldsWorld):
                 bound[rows, p] = np.maximum(bound[rows, p], table.bound(qs[rows]))
         return bound
 
-    def _box_bounds(self, a: FloatArray, b: FloatArray, mid: FloatArray,
-                    swept: tuple[FloatArray, FloatArray]) -> FloatArray:
+    def _box_bounds(
+        self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray]
+    ) -> FloatArray:
         """Lower bounds (n, n_box_tests) [m] of capsule-vs-obstacle distances (a, b, mid: (3, n, K)).
 
         The capsule's bounding ball against the obstacle's AABB, first as swept over the batch, then
@@ -351,9 +354,13 @@ def _signature(world: World, keys: Sequence[QueryKey], static_hits: frozenset[in
     movers = {world.robot, world.attached.body if world.attached is not None else world.robot}
     obstacles = sorted({k[2] for k in keys} - movers)
     poses = tuple(
-        (tuple(pybullet.getBasePositionAndOrientation(b, physicsClientId=c)),
-         tuple(tuple(pybullet.getAABB(b, link, physicsClientId=c))
-               for link in range(pb.BASE_LINK, pybullet.getNumJoints(b, physicsClientId=c))))
+        (
+            tuple(pybullet.getBasePositionAndOrientation(b, physicsClientId=c)),
+            tuple(
+                tuple(pybullet.getAABB(b, link, physicsClientId=c))
+                for link in range(pb.BASE_LINK, pybullet.getNumJoints(b, physicsClientId=c))
+            ),
+        )
         for b in obstacles
     )
     return (tuple(keys), static_hits, world.attached, world.finger_opening_m, poses)

@@ -171,10 +171,5 @@ def self_collision_pairs(joints: Sequence[JointInfo], with_geometry: Sequence[st
     exempt = adjacent_pairs(joints, with_geometry) | {frozenset(p) for p in ALWAYS_TOUCHING}
     exempt |= {frozenset((p.link_a, p.link_b)) for p in PROVEN_SEPARATED}
     names = list(with_geometry)
-    pairs = [
-        (a, b)
-        for i, a in enumerate(names)
-        for b in names[i + 1 :]
-        if frozenset((a, b)) not in exempt
-    ]
+    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if frozenset((a, b)) not in exempt]
     return tuple(sorted(pairs))

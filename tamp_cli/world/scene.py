@@ -198,4 +198,3 @@ def urdf_lowest_point_m(path: str, scale: float) -> float:
         return min(float(p[pb.CONTACT_DISTANCE]) for p in points)
     finally:
         pybullet.disconnect(physicsClientId=client)
-

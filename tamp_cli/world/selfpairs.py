@@ -33,9 +33,7 @@ _FINGER_RANGE_M = (0.0, robot.FINGER_MAX_M)
 _MAX_DISTANCE_M = 0.2
 
 
-def separation_bound(
-    world: World, pair: SeparatedPair, step_rad: float = 0.01, finger_step_m: float = 0.002
-) -> float:
+def separation_bound(world: World, pair: SeparatedPair, step_rad: float = 0.01, finger_step_m: float = 0.002) -> float:
     """Proven lower bound [m] on the distance of ``pair`` over all joint values (see module docstring).
 
     The world's joints and fingers are restored afterwards.

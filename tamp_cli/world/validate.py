@@ -82,7 +82,15 @@ class _Query:
     """
 
     __slots__ = (
-        "base_tolerance", "body_a", "body_b", "kwargs", "link_a", "link_b", "name_a", "name_b", "skip_links_a",
+        "base_tolerance",
+        "body_a",
+        "body_b",
+        "kwargs",
+        "link_a",
+        "link_b",
+        "name_a",
+        "name_b",
+        "skip_links_a",
         "tolerance",
     )
 
@@ -113,9 +121,17 @@ class _Query:
 
     def for_link(self, link: int) -> _Query:
         """The same query restricted to link ``link`` of body A."""
-        return _Query(self.body_a, self.body_b, link_a=link, link_b=self.link_b, name_a=self.name_a,
-                      name_b=self.name_b, tolerance=self.tolerance, base_tolerance=self.base_tolerance,
-                      skip_links_a=self.skip_links_a)
+        return _Query(
+            self.body_a,
+            self.body_b,
+            link_a=link,
+            link_b=self.link_b,
+            name_a=self.name_a,
+            name_b=self.name_b,
+            tolerance=self.tolerance,
+            base_tolerance=self.base_tolerance,
+            skip_links_a=self.skip_links_a,
+        )
 
     @property
     def key(self) -> QueryKey:
@@ -155,8 +171,15 @@ def _relevant_queries(world: World, tolerance_m: float, base_tolerance_m: float)
     queries: list[_Query] = []
     for obj_name, body in obstacles:
         queries.append(
-            _Query(r, body, name_a=links, name_b=obj_name, tolerance=tolerance_m, base_tolerance=base_tolerance_m,
-                   skip_links_a=gripper if obj_name in allowed else frozenset())
+            _Query(
+                r,
+                body,
+                name_a=links,
+                name_b=obj_name,
+                tolerance=tolerance_m,
+                base_tolerance=base_tolerance_m,
+                skip_links_a=gripper if obj_name in allowed else frozenset(),
+            )
         )
     index = world.link_index
     for a, b in world.self_pairs:
@@ -259,15 +282,22 @@ def _bounds_failure(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, edge: i
     if not np.any(out):
         return None
     bad = int(np.argmax(out))
-    return PathCheck(False, n_states, edge, q.copy(), None, None,
-                     f"edge {edge}: joint {bad + 1} = {q[bad]:.4f} rad is outside "
-                     f"[{lower[bad]:.4f}, {upper[bad]:.4f}]")
+    return PathCheck(
+        False,
+        n_states,
+        edge,
+        q.copy(),
+        None,
+        None,
+        f"edge {edge}: joint {bad + 1} = {q[bad]:.4f} rad is outside [{lower[bad]:.4f}, {upper[bad]:.4f}]",
+    )
 
 
 def _collision_failure(q: np.ndarray, edge: int, n_states: int, hit: Hit) -> PathCheck:
     (a, b), d = hit
-    return PathCheck(False, n_states, edge, q.copy(), (a, b), d,
-                     f"edge {edge}: {a} vs {b} penetrate by {-d * 1000:.2f} mm")
+    return PathCheck(
+        False, n_states, edge, q.copy(), (a, b), d, f"edge {edge}: {a} vs {b} penetrate by {-d * 1000:.2f} mm"
+    )
 
 
 # ------------------------------------------------------------------------------------- prefiltered
@@ -358,8 +388,9 @@ def _validate_prefiltered(world: World, path: np.ndarray, resolution: float, que
     return PathCheck(True, n_states)
 
 
-def _first_of(client: int, subs: list[tuple[int, _Query]], parents: list[int], static: dict[int, Hit | None],
-              indices: np.ndarray) -> Hit | None:
+def _first_of(
+    client: int, subs: list[tuple[int, _Query]], parents: list[int], static: dict[int, Hit | None], indices: np.ndarray
+) -> Hit | None:
     """The reference verdict from the needed sub-queries ``indices`` (ascending): the deepest hit of the
     first query with a hit (skipped sub-queries cannot hit)."""
     worst: Hit | None = None

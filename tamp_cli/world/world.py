@@ -115,9 +115,7 @@ class World:
         self.ee_link = self.link_index[robot.EE_LINK_NAME]
         self.gripper_links: tuple[int, ...] = tuple(self.link_index[n] for n in robot.GRIPPER_LINK_NAMES)
         self.geometric_links: tuple[int, ...] = tuple(
-            i
-            for i in sorted(self.link_names)
-            if pybullet.getCollisionShapeData(self.robot, i, physicsClientId=c)
+            i for i in sorted(self.link_names) if pybullet.getCollisionShapeData(self.robot, i, physicsClientId=c)
         )
         names = [self.link_names[i] for i in self.geometric_links]
         allowed = {frozenset(p) for p in spec.allowed_pairs}
@@ -138,9 +136,7 @@ class World:
         self._inertial: dict[int, tuple[Vec3, Quat]] = {}  # base inertial frame in the body frame
         self.movable: set[str] = set()
         if spec.floor:
-            shape = pybullet.createCollisionShape(
-                pybullet.GEOM_BOX, halfExtents=_FLOOR_HALF_EXTENTS, physicsClientId=c
-            )
+            shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=_FLOOR_HALF_EXTENTS, physicsClientId=c)
             floor = pybullet.createMultiBody(
                 0, shape, basePosition=(0.0, 0.0, -_FLOOR_HALF_EXTENTS[2]), physicsClientId=c
             )

@@ -10,8 +10,23 @@ from typer.testing import CliRunner
 from tamp_cli.main import app
 
 #: 2 distances x 3 pairs x (RRTConnect + 2 planners), iteration budgets: about 3 s.
-SMALL_SWEEP = ["bench", "-p", "psbirrt", "-p", "birrt", "--distances", "3.13,4", "--trials", "3",
-               "--max-iter", "300", "--time-limit", "2", "--seed", "3"]
+SMALL_SWEEP = [
+    "bench",
+    "-p",
+    "psbirrt",
+    "-p",
+    "birrt",
+    "--distances",
+    "3.13,4",
+    "--trials",
+    "3",
+    "--max-iter",
+    "300",
+    "--time-limit",
+    "2",
+    "--seed",
+    "3",
+]
 
 
 @pytest.fixture(scope="session")

@@ -42,15 +42,17 @@ def test_unknown_planner_parameter(tmp_path: Path) -> None:
 def test_unreachable_distance(tmp_path: Path) -> None:
     result = run(["-p", "psbirrt", "--distances", "3.13,13.5", *FAST], tmp_path)
     assert result.exit_code == 2
-    assert error_line(result) == ("error: distance 13.5 rad: no start-goal pair reaches it (the joint box's "
-                                  "diagonal is 13.037 rad)")
+    assert error_line(result) == (
+        "error: distance 13.5 rad: no start-goal pair reaches it (the joint box's diagonal is 13.037 rad)"
+    )
 
 
 def test_distance_without_valid_pairs_after_bounded_attempts(tmp_path: Path) -> None:
     result = run(["-p", "psbirrt", "--distances", "12.9", *FAST], tmp_path)
     assert result.exit_code == 2
-    assert error_line(result).startswith("error: distance 12.9 rad: no valid start-goal pair found after 2000 "
-                                         "start states x 20 directions (pair 1 of 1)")
+    assert error_line(result).startswith(
+        "error: distance 12.9 rad: no valid start-goal pair found after 2000 start states x 20 directions (pair 1 of 1)"
+    )
 
 
 def test_unreadable_moveit_file(tmp_path: Path) -> None:
@@ -98,8 +100,9 @@ def test_scheduler_without_dask_names_the_extra(tmp_path: Path, monkeypatch: pyt
     monkeypatch.setattr(builtins, "__import__", no_dask)
     result = run(["-p", "psbirrt", "--distances", "3.13", *FAST, "--scheduler", "tcp://127.0.0.1:1"], tmp_path)
     assert result.exit_code == 2
-    assert error_line(result) == ("error: --scheduler needs Dask: install the optional extra tamp[distributed] "
-                                  "(pip install 'tamp[distributed]')")
+    assert error_line(result) == (
+        "error: --scheduler needs Dask: install the optional extra tamp[distributed] (pip install 'tamp[distributed]')"
+    )
 
 
 def test_path_argument_needs_the_mbm_suite(tmp_path: Path) -> None:

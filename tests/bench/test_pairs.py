@@ -44,15 +44,21 @@ def test_pairs_are_at_the_distance_inside_bounds_and_valid() -> None:
 
 
 def test_distance_beyond_the_box_diagonal_is_refused() -> None:
-    with pytest.raises(NoPairError, match=r"distance 6 rad: no start-goal pair reaches it \(the joint box's "
-                                          r"diagonal is 5\.292 rad\)") as info:
+    with pytest.raises(
+        NoPairError,
+        match=r"distance 6 rad: no start-goal pair reaches it \(the joint box's "
+        r"diagonal is 5\.292 rad\)",
+    ) as info:
         sample_pairs(free, LOWER, UPPER, 6.0, 1, seed=0)
     assert info.value.exit_code == EXIT_BAD_INPUT
 
 
 def test_distance_without_valid_pairs_stops_after_bounded_attempts() -> None:
-    with pytest.raises(NoPairError, match=r"distance 1 rad: no valid start-goal pair found after 50 start "
-                                          r"states x 20 directions \(pair 1 of 2\)"):
+    with pytest.raises(
+        NoPairError,
+        match=r"distance 1 rad: no valid start-goal pair found after 50 start "
+        r"states x 20 directions \(pair 1 of 2\)",
+    ):
         sample_pairs(lambda q: False, LOWER, UPPER, 1.0, 2, seed=0, max_attempts_per_pair=50)
 
 

@@ -10,8 +10,9 @@ import pytest
 
 from tamp_cli.bench import TIMING_COLUMNS, BenchConfig, Budget, run_bench
 
-CONFIG = BenchConfig(planners=("psbirrt",), distances=(3.13, 4.0), trials=2, seed=11,
-                     budget=Budget(time_limit_s=2.0, max_iterations=200))
+CONFIG = BenchConfig(
+    planners=("psbirrt",), distances=(3.13, 4.0), trials=2, seed=11, budget=Budget(time_limit_s=2.0, max_iterations=200)
+)
 
 
 def untimed(config: BenchConfig) -> list[dict[str, Any]]:
@@ -31,8 +32,9 @@ def test_workers_match_serial(serial: list[dict[str, Any]], tmp_path: Path) -> N
 
 def test_dask_matches_serial(serial: list[dict[str, Any]], tmp_path: Path) -> None:
     distributed = pytest.importorskip("dask.distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
         assert untimed(replace(CONFIG, scheduler=cluster.scheduler_address, out=tmp_path)) == serial
 
 

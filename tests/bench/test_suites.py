@@ -44,19 +44,34 @@ def test_mbm_results_are_grouped_per_set(tmp_path: Path) -> None:
     root = default_mbm_path()
     if root is None:
         pytest.skip("no MotionBenchMaker sets next to the repository")
-    config = BenchConfig(suite="mbm", planners=("psbirrt",), mbm_path=root, trials=1, max_problems=1,
-                         budget=Budget(time_limit_s=1.0, max_iterations=None), out=tmp_path)
+    config = BenchConfig(
+        suite="mbm",
+        planners=("psbirrt",),
+        mbm_path=root,
+        trials=1,
+        max_problems=1,
+        budget=Budget(time_limit_s=1.0, max_iterations=None),
+        out=tmp_path,
+    )
     result = run_bench(config)
     assert result.summary["groups"] == ["bookshelf_small_panda", "box_panda", "table_pick_panda"]
     assert len(result.records) == 6 and len(result.written.logs) == 3
-    assert {r.problem for r in result.records} == {"bookshelf_small_panda/0001", "box_panda/0001",
-                                                    "table_pick_panda/0001"}
+    assert {r.problem for r in result.records} == {
+        "bookshelf_small_panda/0001",
+        "box_panda/0001",
+        "table_pick_panda/0001",
+    }
     assert "problem_set VARCHAR(128) = box_panda" in (tmp_path / "logs" / "mbm-box_panda-0001.log").read_text()
 
 
 def test_ctrl_c_keeps_the_finished_runs(tmp_path: Path) -> None:
-    config = BenchConfig(planners=("psbirrt",), distances=(3.13, 4.0), trials=3,
-                         budget=Budget(time_limit_s=1.0, max_iterations=100), out=tmp_path)
+    config = BenchConfig(
+        planners=("psbirrt",),
+        distances=(3.13, 4.0),
+        trials=3,
+        budget=Budget(time_limit_s=1.0, max_iterations=100),
+        out=tmp_path,
+    )
     result = run_bench(config, BenchHooks(on_record=lambda r: signal.raise_signal(signal.SIGINT)))
     assert result.interrupted and result.total_runs == 12
     assert len(result.records) == 1 and result.written.logs == []

@@ -67,9 +67,7 @@ def test_schema_is_json_schema_of_the_format(runner: CliRunner) -> None:
     assert result.exit_code == 0
     schema = json.loads(result.stdout)
     assert schema["$schema"].endswith("2020-12/schema")
-    assert {"schema", "robot", "table", "bins", "objects", "tools", "goals", "planning"} <= set(
-        schema["properties"]
-    )
+    assert {"schema", "robot", "table", "bins", "objects", "tools", "goals", "planning"} <= set(schema["properties"])
     assert schema["additionalProperties"] is False
 
 
@@ -122,9 +120,7 @@ def test_yaml_syntax_error_names_its_line(runner: CliRunner, tmp_path: Path, pap
 
 
 def test_unknown_key_names_its_path_and_line(runner: CliRunner, tmp_path: Path, paper_yaml: str) -> None:
-    path = write(
-        tmp_path, paper_yaml.replace("    mass_kg: 0.15\n", "    mass_kg: 0.15\n    colour: red\n", 1)
-    )
+    path = write(tmp_path, paper_yaml.replace("    mass_kg: 0.15\n", "    mass_kg: 0.15\n    colour: red\n", 1))
     result = runner.invoke(app, ["validate", str(path)])
     line = paper_yaml.splitlines().index("    mass_kg: 0.15") + 2
     assert_one_line_error(result, 2, f"{path}:{line}: objects -> 2 (mug) -> colour: unknown key")
@@ -154,9 +150,7 @@ def test_unknown_bin_lists_the_known_ones(runner: CliRunner, tmp_path: Path, pap
     assert_one_line_error(result, 2, "goals -> in_bin -> mug: unknown bin 'bin9'; valid: bin1")
 
 
-def test_unknown_object_in_after_lists_the_known_ones(
-    runner: CliRunner, tmp_path: Path, paper_yaml: str
-) -> None:
+def test_unknown_object_in_after_lists_the_known_ones(runner: CliRunner, tmp_path: Path, paper_yaml: str) -> None:
     path = write(tmp_path, paper_yaml.replace("after: [tray1]", "after: [tray7]", 1))
     result = runner.invoke(app, ["validate", str(path)])
     assert_one_line_error(
@@ -174,9 +168,7 @@ def test_dependency_cycle_is_named(runner: CliRunner, tmp_path: Path, paper_yaml
 
 def test_unsolvable_task_exits_1(runner: CliRunner) -> None:
     result = runner.invoke(app, ["plan", str(DATA / "unsolvable_stack.yaml"), "--task-only"])
-    assert_one_line_error(
-        result, 1, "Fast Downward found no plan (unsolvable proven)", "mug must leave tray2 first"
-    )
+    assert_one_line_error(result, 1, "Fast Downward found no plan (unsolvable proven)", "mug must leave tray2 first")
 
 
 def test_tamp_debug_shows_the_exception(runner: CliRunner, tmp_path: Path) -> None:

@@ -62,11 +62,16 @@ def test_replanning_with_the_blocked_fact_takes_the_blocker_first() -> None:
 def test_unreachability_without_blockers_is_not_explained() -> None:
     scenario = load_scenario(SCENARIOS / "unreachable_object.yaml")
     failure = MotionFailure(FailureKind.UNREACHABLE, "too far", [])
-    assert explain_failure(failure, TaskAction("pick", ("far_block", "table1", "l_gripper")), TaskFacts(), scenario) is None
+    assert (
+        explain_failure(failure, TaskAction("pick", ("far_block", "table1", "l_gripper")), TaskFacts(), scenario)
+        is None
+    )
 
 
 def test_faults_parse_and_name_known_objects(tmp_path: Path) -> None:
-    assert load_scenario(SCENARIOS / "slip_fault.yaml").faults == (SlipFault(kind="slip", object="mug", at_fraction=0.05),)
+    assert load_scenario(SCENARIOS / "slip_fault.yaml").faults == (
+        SlipFault(kind="slip", object="mug", at_fraction=0.05),
+    )
     missed = load_scenario(SCENARIOS / "missed_bin.yaml").faults[0]
     assert isinstance(missed, ReleaseOffsetFault) and missed.offset_m == (0.3, 0.05, 0.0)
     text = (SCENARIOS / "slip_fault.yaml").read_text()

@@ -83,8 +83,9 @@ class World:
     def dense_path_ok(self, path: FloatArray) -> bool:
         return all(self.dense_edge_ok(path[i], path[i + 1]) for i in range(len(path) - 1))
 
-    def simple_setup(self, start: Sequence[float] | None = None, goal: Sequence[float] | None = None
-                     ) -> tuple[Any, Any]:
+    def simple_setup(
+        self, start: Sequence[float] | None = None, goal: Sequence[float] | None = None
+    ) -> tuple[Any, Any]:
         """A SimpleSetup whose validity checker and resolution match :meth:`checker`."""
         space = ob.RealVectorStateSpace(self.dof)
         bounds = ob.RealVectorBounds(self.dof)
@@ -110,9 +111,14 @@ class World:
 
 def wall_2d() -> World:
     """[0, 1]^2 with a wall at x in [0.45, 0.55] and a gap at y in [0.8, 0.9]."""
-    return World(lower=np.zeros(2), upper=np.ones(2),
-                 box_lo=np.array([[0.45, 0.0], [0.45, 0.9]]), box_hi=np.array([[0.55, 0.8], [0.55, 1.0]]),
-                 start=np.array([0.1, 0.1]), goal=np.array([0.9, 0.1]))
+    return World(
+        lower=np.zeros(2),
+        upper=np.ones(2),
+        box_lo=np.array([[0.45, 0.0], [0.45, 0.9]]),
+        box_hi=np.array([[0.55, 0.8], [0.55, 1.0]]),
+        start=np.array([0.1, 0.1]),
+        goal=np.array([0.9, 0.1]),
+    )
 
 
 def boxes_3d() -> World:
@@ -122,8 +128,14 @@ def boxes_3d() -> World:
         # slab x in [x0, x0 + 0.1] minus the square hole (y, z) in [h0, h1]^2, as four boxes
         lo += [[x0, 0.0, 0.0], [x0, h1, 0.0], [x0, h0, 0.0], [x0, h0, h1]]
         hi += [[x0 + 0.1, h0, 1.0], [x0 + 0.1, 1.0, 1.0], [x0 + 0.1, h1, h0], [x0 + 0.1, h1, 1.0]]
-    return World(lower=np.zeros(3), upper=np.ones(3), box_lo=np.array(lo), box_hi=np.array(hi),
-                 start=np.array([0.1, 0.5, 0.5]), goal=np.array([0.9, 0.5, 0.5]))
+    return World(
+        lower=np.zeros(3),
+        upper=np.ones(3),
+        box_lo=np.array(lo),
+        box_hi=np.array(hi),
+        start=np.array([0.1, 0.5, 0.5]),
+        goal=np.array([0.9, 0.5, 0.5]),
+    )
 
 
 def free(dof: int) -> World:
@@ -134,8 +146,9 @@ def spheres_7d(n_obstacles: int = 60, radius: float = 2.3, seed: int = 7) -> Wor
     """Panda joint limits with random sphere obstacles in joint space."""
     rng = np.random.default_rng(seed)
     centers = PANDA_LOWER + rng.random((n_obstacles, 7)) * (PANDA_UPPER - PANDA_LOWER)
-    return World(lower=PANDA_LOWER.copy(), upper=PANDA_UPPER.copy(), centers=centers,
-                 radii=np.full(n_obstacles, radius))
+    return World(
+        lower=PANDA_LOWER.copy(), upper=PANDA_UPPER.copy(), centers=centers, radii=np.full(n_obstacles, radius)
+    )
 
 
 def long_queries(world: World, n: int, min_distance: float, seed: int = 11) -> list[tuple[FloatArray, FloatArray]]:

@@ -13,8 +13,15 @@ RUNS = 5
 TIME_LIMIT = 1.0
 TIME_LIMITS = {"ompl.AORRTC": 0.25}  # AORRTC keeps optimizing until the time limit
 # minimum successes out of RUNS; the narrow gap (0.076 wide after inflation) is hard for some built-ins
-THRESHOLD = {"ompl.KPIECE1": 3, "ompl.BKPIECE1": 3, "ompl.LBKPIECE1": 3, "ompl.FMT": 3, "ompl.BFMT": 3,
-             "ompl.PRM": 4, "ompl.PRMstar": 4}
+THRESHOLD = {
+    "ompl.KPIECE1": 3,
+    "ompl.BKPIECE1": 3,
+    "ompl.LBKPIECE1": 3,
+    "ompl.FMT": 3,
+    "ompl.BFMT": 3,
+    "ompl.PRM": 4,
+    "ompl.PRMstar": 4,
+}
 DEFAULT_THRESHOLD = 5
 PARAMS = {"rrtstar": {"max_iterations": "800"}, "birrtstar": {"max_iterations": "800"}}
 

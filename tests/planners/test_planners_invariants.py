@@ -10,13 +10,13 @@ from planners import make_planner
 
 OURS = ["birrt", "rrtstar", "birrtstar", "psbirrt"]
 # anytime planners get an iteration budget so the tests stay fast
-BUDGET = {"birrt": {}, "psbirrt": {}, "rrtstar": {"max_iterations": 1000},
-          "birrtstar": {"max_iterations": 1000}}
+BUDGET = {"birrt": {}, "psbirrt": {}, "rrtstar": {"max_iterations": 1000}, "birrtstar": {"max_iterations": 1000}}
 RANGE = 0.2
 
 
-def _solve(name: str, world: World, seed: int, timeout: float = 5.0,
-           step: float | None = RANGE) -> tuple[np.ndarray, object]:
+def _solve(
+    name: str, world: World, seed: int, timeout: float = 5.0, step: float | None = RANGE
+) -> tuple[np.ndarray, object]:
     ss, si = world.simple_setup()
     budget = {k: v * (3 if world.dof == 3 else 1) for k, v in BUDGET[name].items()}  # the 3-D maze is harder
     planner = make_planner(name, si, {"range": step, **budget}, checker=world.checker(), seed=seed)
@@ -96,8 +96,14 @@ def test_invalid_start_reported(name: str) -> None:
 
 @pytest.mark.parametrize("name", ["birrt", "psbirrt", "rrtstar", "birrtstar"])
 def test_unsolvable_returns_approximate_or_timeout(name: str) -> None:
-    world = World(lower=np.zeros(2), upper=np.ones(2), box_lo=np.array([[0.45, 0.0]]),
-                  box_hi=np.array([[0.55, 1.0]]), start=np.array([0.1, 0.1]), goal=np.array([0.9, 0.1]))
+    world = World(
+        lower=np.zeros(2),
+        upper=np.ones(2),
+        box_lo=np.array([[0.45, 0.0]]),
+        box_hi=np.array([[0.55, 1.0]]),
+        start=np.array([0.1, 0.1]),
+        goal=np.array([0.9, 0.1]),
+    )
     ss, si = world.simple_setup()
     planner = make_planner(name, si, {"range": RANGE, "max_iterations": 300}, checker=world.checker(), seed=0)
     ss.setPlanner(planner)

@@ -122,11 +122,13 @@ def test_benchmark_log_parses_with_ompl_benchmark_statistics(tmp_path: Path) -> 
     try:
         rows = con.execute(
             "SELECT p.name, r.solved, r.iterations, r.collision_checks, r.best_cost, r.solution_length "
-            "FROM runs r JOIN plannerConfigs p ON r.plannerid = p.id").fetchall()
+            "FROM runs r JOIN plannerConfigs p ON r.plannerid = p.id"
+        ).fetchall()
         progress = con.execute(
             "SELECT r.id, g.time, g.best_cost FROM progress g JOIN runs r ON g.runid = r.id "
             "JOIN plannerConfigs p ON r.plannerid = p.id WHERE p.name = 'geometric_rrtstar' "
-            "ORDER BY r.id, g.time").fetchall()
+            "ORDER BY r.id, g.time"
+        ).fetchall()
     finally:
         con.close()
     assert len(rows) == 2 * (len(OURS) + 1)

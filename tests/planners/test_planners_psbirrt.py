@@ -16,8 +16,14 @@ from planners.psbirrt import smoothed_bias
 FLAGS = ["dual_target", "bias_smoothing", "elliptical_sampling", "node_correction", "theta_cut", "alternate"]
 
 
-def _solve(world: World, name: str, params: dict[str, object], seed: int, start: np.ndarray | None = None,
-           goal: np.ndarray | None = None) -> tuple[bool, np.ndarray | None, object]:
+def _solve(
+    world: World,
+    name: str,
+    params: dict[str, object],
+    seed: int,
+    start: np.ndarray | None = None,
+    goal: np.ndarray | None = None,
+) -> tuple[bool, np.ndarray | None, object]:
     ss, si = world.simple_setup(start, goal)
     planner = make_planner(name, si, params, checker=world.checker(), seed=seed)  # type: ignore[arg-type]
     ss.setPlanner(planner)
@@ -27,8 +33,13 @@ def _solve(world: World, name: str, params: dict[str, object], seed: int, start:
 
 def test_all_mechanisms_off_is_birrt() -> None:
     world = wall_2d()
-    off = {"dual_target": False, "elliptical_sampling": False, "node_correction": False, "theta_cut": False,
-           "range": 0.2}
+    off = {
+        "dual_target": False,
+        "elliptical_sampling": False,
+        "node_correction": False,
+        "theta_cut": False,
+        "range": 0.2,
+    }
     for seed in range(3):
         _, a, _ = _solve(world, "psbirrt", off, seed)
         _, b, _ = _solve(world, "birrt", {"range": 0.2}, seed)
@@ -83,12 +94,15 @@ def test_ellipse_uses_start_goal_foci_and_factor() -> None:
     assert informed.c_best == pytest.approx(1.5 * np.linalg.norm(world.goal - world.start))
 
 
-@pytest.mark.parametrize(("depth", "q_near", "q_new", "expected"), [
-    (1, [0.1, 0.5], [0.5, 0.5], [0.3, 0.5]),  # end state in the wall: retreat to the midpoint
-    (1, [0.3, 0.5], [0.7, 0.5], None),  # the midpoint is in the wall too: trapped
-    (2, [0.3, 0.5], [0.7, 0.5], [0.4, 0.5]),  # a second bisection round finds a free quarter
-    (3, [0.1, 0.5], [0.5, 0.5], [0.4, 0.5]),  # deeper search gets closer to the wall
-])
+@pytest.mark.parametrize(
+    ("depth", "q_near", "q_new", "expected"),
+    [
+        (1, [0.1, 0.5], [0.5, 0.5], [0.3, 0.5]),  # end state in the wall: retreat to the midpoint
+        (1, [0.3, 0.5], [0.7, 0.5], None),  # the midpoint is in the wall too: trapped
+        (2, [0.3, 0.5], [0.7, 0.5], [0.4, 0.5]),  # a second bisection round finds a free quarter
+        (3, [0.1, 0.5], [0.5, 0.5], [0.4, 0.5]),  # deeper search gets closer to the wall
+    ],
+)
 def test_node_correction(depth: int, q_near: list[float], q_new: list[float], expected: list[float] | None) -> None:
     world = wall_2d()
     _, si = world.simple_setup()

@@ -15,18 +15,21 @@ FOCI = st.integers(min_value=2, max_value=7).flatmap(
         st.just(d),
         st.lists(st.floats(-2.0, 2.0), min_size=d, max_size=d),
         st.lists(st.floats(-2.0, 2.0), min_size=d, max_size=d),
-    ))
+    )
+)
 
 
-def _sampler(d: int, a: list[float], b: list[float], seed: int, lo: float = -100.0,
-             hi: float = 100.0) -> InformedSampler:
+def _sampler(
+    d: int, a: list[float], b: list[float], seed: int, lo: float = -100.0, hi: float = 100.0
+) -> InformedSampler:
     return InformedSampler(np.array(a), np.array(b), np.full(d, lo), np.full(d, hi), np.random.default_rng(seed))
 
 
 @settings(max_examples=30, deadline=None, derandomize=True)
 @given(FOCI, st.floats(1.05, 3.0), st.integers(0, 2**31))
-def test_phs_samples_inside_centered_and_spread(foci: tuple[int, list[float], list[float]], factor: float,
-                                                seed: int) -> None:
+def test_phs_samples_inside_centered_and_spread(
+    foci: tuple[int, list[float], list[float]], factor: float, seed: int
+) -> None:
     d, a, b = foci
     sampler = _sampler(d, a, b, seed)
     assume(sampler.c_min >= 0.1)  # near-coincident foci: covered by the ball test below
@@ -50,8 +53,7 @@ def test_phs_samples_inside_centered_and_spread(foci: tuple[int, list[float], li
 
 @settings(max_examples=20, deadline=None, derandomize=True)
 @given(FOCI, st.floats(1.05, 2.0), st.integers(0, 2**31))
-def test_sample_respects_box_and_ellipse(foci: tuple[int, list[float], list[float]], factor: float,
-                                         seed: int) -> None:
+def test_sample_respects_box_and_ellipse(foci: tuple[int, list[float], list[float]], factor: float, seed: int) -> None:
     d, a, b = foci
     sampler = _sampler(d, a, b, seed, lo=-2.5, hi=2.5)
     sampler.set_c_best(factor * max(sampler.c_min, 1e-3))

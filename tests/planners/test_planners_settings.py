@@ -49,8 +49,9 @@ CASES = [case for cls in CLASSES for case in _bad_values(cls)]
 BY_NAME = {cls.__name__: cls for cls in CLASSES}
 
 
-@pytest.mark.parametrize(("cls_name", "field", "value", "message"), CASES,
-                         ids=[f"{c}.{f}={v!r}" for c, f, v, _ in CASES])
+@pytest.mark.parametrize(
+    ("cls_name", "field", "value", "message"), CASES, ids=[f"{c}.{f}={v!r}" for c, f, v, _ in CASES]
+)
 def test_each_validator_raises(cls_name: str, field: str, value: object, message: str) -> None:
     with pytest.raises(PlannerSettingsError, match=f"`{field}` {message.split(' ', 1)[0]}") as err:
         BY_NAME[cls_name](**{field: value})
@@ -74,31 +75,45 @@ def test_message_format() -> None:
         RRTstarSettings(rewire_factor=math.nan)
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [
-    ({"bias_min": 0.6, "bias_max": 0.5, "ellipse_probability": 0.1}, "`bias_min` must be <= `bias_max`"),
-    ({"bias_max": 0.6, "ellipse_probability": 0.4}, "must be < 1 so uniform samples"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"bias_min": 0.6, "bias_max": 0.5, "ellipse_probability": 0.1}, "`bias_min` must be <= `bias_max`"),
+        ({"bias_max": 0.6, "ellipse_probability": 0.4}, "must be < 1 so uniform samples"),
+    ],
+)
 def test_cross_field_validators(kwargs: dict[str, float], message: str) -> None:
     with pytest.raises(PlannerSettingsError, match=message):
         PSBiRRTSettings(**kwargs)
 
 
 def test_from_params_parses_strings_and_numbers() -> None:
-    s = PSBiRRTSettings.from_params({"range": "0.3", "max_iterations": "1000", "theta_cut": "off",
-                                     "seed": 4.0, "dual_target": "TRUE", "correction_depth": 2})
+    s = PSBiRRTSettings.from_params(
+        {
+            "range": "0.3",
+            "max_iterations": "1000",
+            "theta_cut": "off",
+            "seed": 4.0,
+            "dual_target": "TRUE",
+            "correction_depth": 2,
+        }
+    )
     assert s.range == 0.3 and s.max_iterations == 1000 and s.theta_cut is False and s.seed == 4
     assert s.dual_target is True and s.correction_depth == 2
     assert PSBiRRTSettings.from_params({"range": "none"}).range is None
     assert RRTstarSettings.from_params(None, seed=3).seed == 3
 
 
-@pytest.mark.parametrize(("params", "message"), [
-    ({"ranged": "1"}, "unknown parameter 'ranged' for BiRRTSettings; valid: max_iterations, range, seed"),
-    ({"max_iterations": "1.5"}, "`max_iterations` must be an integer"),
-    ({"max_iterations": 2.5}, "`max_iterations` must be an integer"),
-    ({"range": "fast"}, "`range` must be a number"),
-    ({"seed": "-1"}, "`seed` must be within"),
-])
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"ranged": "1"}, "unknown parameter 'ranged' for BiRRTSettings; valid: max_iterations, range, seed"),
+        ({"max_iterations": "1.5"}, "`max_iterations` must be an integer"),
+        ({"max_iterations": 2.5}, "`max_iterations` must be an integer"),
+        ({"range": "fast"}, "`range` must be a number"),
+        ({"seed": "-1"}, "`seed` must be within"),
+    ],
+)
 def test_from_params_rejects(params: dict[str, object], message: str) -> None:
     with pytest.raises(PlannerSettingsError, match=message.replace("(", r"\(")):
         BiRRTSettings.from_params(params)  # type: ignore[arg-type]
@@ -121,14 +136,18 @@ def test_ompl_params_are_applied_and_checked() -> None:
     _, si = wall_2d().simple_setup()
     planner = make_planner("ompl.RRTstar", si, {"range": "0.3", "goal_bias": 0.1, "use_k_nearest": "false"}, seed=1)
     assert planner.getRange() == 0.3 and planner.getGoalBias() == 0.1 and planner.getKNearest() is False
-    with pytest.raises(PlannerSettingsError, match=re.escape("unknown parameter 'foo' for ompl.RRTConnect; "
-                                                             "valid: intermediate_states, range")):
+    with pytest.raises(
+        PlannerSettingsError,
+        match=re.escape("unknown parameter 'foo' for ompl.RRTConnect; valid: intermediate_states, range"),
+    ):
         make_planner("ompl.RRTConnect", si, {"foo": "1"})
     with pytest.raises(PlannerSettingsError, match=r"`goal_bias` must be within \[0, 1\], got '2'"):
         make_planner("ompl.RRT", si, {"goal_bias": "2"})
     with pytest.raises(PlannerSettingsError, match="must be a bool"):
         make_planner("ompl.RRTConnect", si, {"intermediate_states": "sometimes"})
-    with pytest.raises(PlannerSettingsError, match=re.escape("unknown parameter 'range' for ompl.PRMstar; valid: none")):
+    with pytest.raises(
+        PlannerSettingsError, match=re.escape("unknown parameter 'range' for ompl.PRMstar; valid: none")
+    ):
         make_planner("ompl.PRMstar", si, {"range": "1"})
 
 
@@ -154,7 +173,6 @@ def test_list_planners_documents_settings() -> None:
     psbi = {p.name: p for p in infos["psbirrt"].params}
     assert psbi["ellipse_factor"].default == 1.2 and str(psbi["ellipse_factor"].range) == "[1, 100]"
     assert psbi["theta_threshold"].default == pytest.approx(math.pi / 4)
-    for flag in ("dual_target", "bias_smoothing", "elliptical_sampling", "node_correction", "theta_cut",
-                 "alternate"):
+    for flag in ("dual_target", "bias_smoothing", "elliptical_sampling", "node_correction", "theta_cut", "alternate"):
         assert psbi[flag].type == "bool" and psbi[flag].default is True
     assert all(p.doc for i in infos.values() for p in i.params)

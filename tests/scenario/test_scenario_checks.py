@@ -89,9 +89,7 @@ def test_impossible_input_is_rejected(tmp_path: Path, old: str, new: str, error:
 def test_the_line_number_points_at_the_offending_key(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError) as info:
         load_variant(tmp_path, "pose: {position_m: [0.1, 0.5, 0.6]}", "pose: {position_m: [0.1, 0.5, 0.9]}")
-    line = next(
-        i for i, ln in enumerate(PAPER_SCENARIO.read_text().splitlines(), 1) if "[0.1, 0.5, 0.6]" in ln
-    )
+    line = next(i for i, ln in enumerate(PAPER_SCENARIO.read_text().splitlines(), 1) if "[0.1, 0.5, 0.6]" in ln)
     assert f"variant.yaml:{line}:" in str(info.value)
 
 

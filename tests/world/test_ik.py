@@ -78,8 +78,9 @@ def test_result_invariant_and_arguments(world: World, checker: CollisionChecker)
         solve_ik(world, checker, (0.4, 0.0, 0.8), (1, 0, 0, 0), seeds=0, rng=np.random.default_rng(0))
 
 
-def test_reachable_only_outside_the_bounds_is_joint_limits(world: World, checker: CollisionChecker,
-                                                           home: np.ndarray) -> None:
+def test_reachable_only_outside_the_bounds_is_joint_limits(
+    world: World, checker: CollisionChecker, home: np.ndarray
+) -> None:
     q = home.copy()
     q[0] = 0.5
     pos, quat = forward_kinematics(world, q)

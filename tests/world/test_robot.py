@@ -65,7 +65,11 @@ def test_no_checked_pair_collides_at_home(world: World, home: np.ndarray) -> Non
     world.set_joints(home)
     for a, b in world.self_pairs:
         points = pybullet.getClosestPoints(
-            world.robot, world.robot, CLOSEST_QUERY_M, world.link_index[a], world.link_index[b],
+            world.robot,
+            world.robot,
+            CLOSEST_QUERY_M,
+            world.link_index[a],
+            world.link_index[b],
             physicsClientId=world.client,
         )
         assert all(p[8] > -1e-4 for p in points), (a, b)
@@ -94,7 +98,11 @@ def test_every_link_pair_depends_on_the_joints_listed(world: World) -> None:
 
 
 def _relative(world: World, a: int, b: int) -> np.ndarray:
-    pa = world.link_pose(a) if a != -1 else pybullet.getBasePositionAndOrientation(world.robot, physicsClientId=world.client)
+    pa = (
+        world.link_pose(a)
+        if a != -1
+        else pybullet.getBasePositionAndOrientation(world.robot, physicsClientId=world.client)
+    )
     pb_ = world.link_pose(b)
     inv = pybullet.invertTransform(*pa)
     pos, quat = pybullet.multiplyTransforms(*inv, *pb_)

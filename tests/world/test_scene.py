@@ -19,9 +19,7 @@ def _aabb(world: World, name: str) -> tuple[tuple[float, ...], tuple[float, ...]
 
 
 def _gap(world: World, a: str, b: str) -> float:
-    points = pybullet.getClosestPoints(
-        world.body_id(a), world.body_id(b), 0.05, physicsClientId=world.client
-    )
+    points = pybullet.getClosestPoints(world.body_id(a), world.body_id(b), 0.05, physicsClientId=world.client)
     return min(p[8] for p in points)
 
 

@@ -108,7 +108,13 @@ def _same(a: PathCheck, b: PathCheck) -> bool:
     """Identical verdicts: state count, failing edge, state (bit for bit), pair, distance and reason."""
     same_q = (a.q is None) == (b.q is None) and (a.q is None or b.q is None or np.array_equal(a.q, b.q))
     return same_q and (a.ok, a.n_states, a.edge_index, a.pair, a.distance_m, a.reason) == (
-        b.ok, b.n_states, b.edge_index, b.pair, b.distance_m, b.reason)
+        b.ok,
+        b.n_states,
+        b.edge_index,
+        b.pair,
+        b.distance_m,
+        b.reason,
+    )
 
 
 def _random_paths(world: World, rng: np.random.Generator, n: int, start: np.ndarray | None = None) -> list[np.ndarray]:
@@ -157,8 +163,10 @@ def test_skipped_queries_are_farther_apart_than_the_margin(world: World, checker
     grasp = tray_grasp(world, checker)
     world.attach("tray1", at_q=grasp)
     rng = np.random.default_rng(5)
-    states = np.concatenate([rng.uniform(world.lower, world.upper, (300, 7))]
-                            + [qs for p in _random_paths(world, rng, 4, grasp) for qs, _ in _batches(p, 0.005)])
+    states = np.concatenate(
+        [rng.uniform(world.lower, world.upper, (300, 7))]
+        + [qs for p in _random_paths(world, rng, 4, grasp) for qs, _ in _batches(p, 0.005)]
+    )
     subs = _split(world, _relevant_queries(world, DEFAULT_TOLERANCE_M, DEFAULT_BASE_TOLERANCE_M))
     plan = Prefilter(world, [q.key for _, q in subs], frozenset())
     assert plan.calibrate(states[0])
@@ -173,8 +181,9 @@ def test_skipped_queries_are_farther_apart_than_the_margin(world: World, checker
             if exact[j]:
                 continue
             skipped += 1
-            assert not pybullet.getClosestPoints(query.body_a, query.body_b, PREFILTER_MARGIN_M - 1e-4,
-                                                 physicsClientId=world.client, **query.kwargs), (q, query.key)
+            assert not pybullet.getClosestPoints(
+                query.body_a, query.body_b, PREFILTER_MARGIN_M - 1e-4, physicsClientId=world.client, **query.kwargs
+            ), (q, query.key)
     assert skipped > 0.8 * needed.size
 
 
@@ -201,7 +210,8 @@ def test_bounding_volumes_contain_bullet_geometry(world: World, held: str) -> No
     for q in rng.uniform(world.lower, world.upper, (3, 7)):
         world.set_joints(q)
         volumes: list[tuple[int, int | None, int, Capsule | None]] = [
-            (world.robot, link, link, cap) for link, cap in link_capsules(world).items()]
+            (world.robot, link, link, cap) for link, cap in link_capsules(world).items()
+        ]
         volumes.append((world.body_id(held), None, world.hand_link, held_capsule(world)))
         for body, link, frame, cap in volumes:
             assert cap is not None
@@ -228,8 +238,10 @@ def test_bounding_volumes_contain_bullet_geometry(world: World, held: str) -> No
                 pybullet.resetBasePositionAndOrientation(probe, centre, (0, 0, 0, 1), physicsClientId=c)
                 d = min(p[8] for p in pybullet.getClosestPoints(probe, world.body_id(name), 50.0, physicsClientId=c))
                 # Every part of the body lies in one of its boxes: the probe is at least this far from them.
-                bound = min(np.linalg.norm(np.maximum(np.abs(r.T @ (centre - cb)) - h, 0.0))
-                            for cb, r, h in zip(boxes.centre, boxes.rotation, boxes.half, strict=True))
+                bound = min(
+                    np.linalg.norm(np.maximum(np.abs(r.T @ (centre - cb)) - h, 0.0))
+                    for cb, r, h in zip(boxes.centre, boxes.rotation, boxes.half, strict=True)
+                )
                 assert bound == 0.0 or d >= bound - 1e-3 - 1e-6, (name, d, bound)  # 0: inside another part
 
 
@@ -269,14 +281,17 @@ def test_pair_tables_bound_the_distance(world: World) -> None:
     plan = Prefilter(world, [q.key for _, q in subs], frozenset())
     assert plan.calibrate(np.array(robot.HOME_Q))
     assert {(world.link_names[t.link_a], world.link_names[t.link_b]) for _, t in plan.tables} == {
-        ("panda_link5", "panda_link7"), ("panda_link5", "panda_hand")}
+        ("panda_link5", "panda_link7"),
+        ("panda_link5", "panda_hand"),
+    }
     qs = np.random.default_rng(6).uniform(world.lower, world.upper, (300, 7))
     for _, table in plan.tables:
         bounds = table.bound(qs)
         for q, bound in zip(qs, bounds, strict=True):
             world.set_joints(q)
-            points = pybullet.getClosestPoints(world.robot, world.robot, 1.0, table.link_a, table.link_b,
-                                               physicsClientId=world.client)
+            points = pybullet.getClosestPoints(
+                world.robot, world.robot, 1.0, table.link_a, table.link_b, physicsClientId=world.client
+            )
             assert bound <= min(p[8] for p in points) + 1e-6
 
 
@@ -289,8 +304,9 @@ def test_prefilter_notices_moved_obstacles(pillar_world: World) -> None:
     body = pillar_world.body_id("pillar")  # moved back behind the world's back (no env_version change)
     pybullet.resetBasePositionAndOrientation(body, (0.5, 0.0, 0.5), (0, 0, 0, 1), physicsClientId=pillar_world.client)
     assert validate_path(pillar_world, path).ok
-    pybullet.resetBasePositionAndOrientation(body, (0.38, -0.32, 0.5), (0, 0, 0, 1),
-                                             physicsClientId=pillar_world.client)
+    pybullet.resetBasePositionAndOrientation(
+        body, (0.38, -0.32, 0.5), (0, 0, 0, 1), physicsClientId=pillar_world.client
+    )
     assert _same(validate_path(pillar_world, path), blocked)
 
 

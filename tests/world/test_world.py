@@ -50,8 +50,9 @@ def test_joints_round_trip(world: World, home: np.ndarray) -> None:
     np.testing.assert_allclose(world.joints(), q)
     got = [pybullet.getJointState(world.robot, j, physicsClientId=world.client)[0] for j in world.arm_joint_indices]
     np.testing.assert_allclose(got, q)
-    fingers = [pybullet.getJointState(world.robot, j, physicsClientId=world.client)[0]
-               for j in world.finger_joint_indices]
+    fingers = [
+        pybullet.getJointState(world.robot, j, physicsClientId=world.client)[0] for j in world.finger_joint_indices
+    ]
     assert fingers == pytest.approx([0.04, 0.04])
 
 
@@ -106,8 +107,7 @@ def test_physics_mode_lets_objects_rest_and_restores_checking(world: World, home
     assert tray_after[:2] == pytest.approx(tray_before[:2], abs=1e-3)
     pybullet.performCollisionDetection(physicsClientId=world.client)
     pairs = {
-        (world.name_of(p[1]), world.name_of(p[2]))
-        for p in pybullet.getContactPoints(physicsClientId=world.client)
+        (world.name_of(p[1]), world.name_of(p[2])) for p in pybullet.getContactPoints(physicsClientId=world.client)
     }
     assert ("tray1", "table1") not in pairs and ("table1", "tray1") not in pairs  # checking filters again
     assert checker.is_valid(home)
@@ -131,8 +131,16 @@ def test_world_from_spec_with_primitives() -> None:
 def test_object_pose_is_the_urdf_frame_even_with_an_inertial_offset() -> None:
     # duck_vhacd.urdf's inertial origin is 2 cm off its frame; poses are reported in the frame.
     spec = WorldSpec(
-        bodies=(Primitive(name="duck", kind="urdf", position_m=(0.5, 0.5, 0.1), urdf_path="duck_vhacd.urdf",
-                          movable=True, mass_kg=0.1),)
+        bodies=(
+            Primitive(
+                name="duck",
+                kind="urdf",
+                position_m=(0.5, 0.5, 0.1),
+                urdf_path="duck_vhacd.urdf",
+                movable=True,
+                mass_kg=0.1,
+            ),
+        )
     )
     with World.from_spec(spec) as w:
         assert w.object_pose("duck")[0] == pytest.approx((0.5, 0.5, 0.1))
