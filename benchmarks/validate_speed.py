@@ -1,4 +1,4 @@
-"""Speed and soundness of :func:`tamp_cli.world.validate.validate_path`'s prefilter.
+"""Speed and soundness of :func:`tamp_cli.world.recheck.validate.validate_path`'s prefilter.
 
 Scenes: the table scene holding nothing, holding tray1 and holding the mug, and the first problems of
 each MotionBenchMaker set in ``--mbm``. Paths per scene (seeded):
@@ -40,8 +40,8 @@ from tamp_cli.scenario import load_scenario
 from tamp_cli.world.bounds import PREFILTER_MARGIN_M
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKStatus, solve_ik
-from tamp_cli.world.prefilter import Prefilter
-from tamp_cli.world.validate import (
+from tamp_cli.world.recheck.prefilter import Prefilter
+from tamp_cli.world.recheck.validate import (
     PathCheck,
     _batches,
     _first,

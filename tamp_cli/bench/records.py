@@ -21,7 +21,7 @@ class RunRecord:
         seed: the benchmark seed; ``run_seed`` the run's own seed (see :func:`~tamp_cli.bench.spec.run_seed`).
         solved: the planner returned an exact solution (OMPL ``solved``); ``approximate``: only an
             approximate one.
-        valid_independent: the raw path passed :func:`tamp_cli.world.validate.validate_path`; False when
+        valid_independent: the raw path passed :func:`tamp_cli.world.recheck.validate.validate_path`; False when
             unsolved.
         success: ``solved and valid_independent`` (what "successful paths" counts).
         status: OMPL's planner status name.

@@ -252,7 +252,7 @@ class _Session:
         from ompl import geometric as og
 
         from planners.registry import set_ompl_seed
-        from tamp_cli.world.validate import validate_path
+        from tamp_cli.world.recheck.validate import validate_path
 
         nan = math.nan
         raw_length = simplified_length = nan

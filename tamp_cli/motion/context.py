@@ -182,7 +182,7 @@ class MotionContext:
 
     def recheck(self, path: FloatArray) -> tuple[bool, str]:
         """The independent, finer re-check of a path (a different code path from the planner's checker)."""
-        from tamp_cli.world.validate import validate_path
+        from tamp_cli.world.recheck.validate import validate_path
 
         q = self.world.joints()
         try:

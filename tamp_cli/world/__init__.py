@@ -3,7 +3,10 @@
 * :mod:`.world` — :class:`~.world.World`, one private DIRECT client with the Panda and the scene;
 * :mod:`.scene` — scenario -> :class:`~tamp_cli.geometry.WorldSpec`;
 * :mod:`.collision` — :class:`~.collision.CollisionChecker`, the planners' fast state/edge checks;
-* :mod:`.validate` — :func:`~.validate.validate_path`, the independent stateless re-check;
+* :mod:`.recheck` — :func:`~.recheck.validate_path`, the independent stateless re-check (fenced off:
+  see ``docs/safety.md``);
+* :mod:`.bounds`, :mod:`.kinematics`, :mod:`.pairtable` — proven bounding volumes, vectorised link
+  frames and pair distance tables, shared by the re-check's prefilter and the planners' checker;
 * :mod:`.ik` — :func:`~.ik.solve_ik` and :func:`~.ik.forward_kinematics`;
 * :mod:`.robot`, :mod:`.selfpairs`, :mod:`.filters`, :mod:`.bodies`, :mod:`.pb` — their parts.
 

@@ -1,36 +1,8 @@
-"""Bounding volumes that provably contain PyBullet's collision geometry, for the path re-check's prefilter.
+"""Bounding volumes that provably contain PyBullet's collision geometry.
 
-Every robot link with geometry and the held object get one *capsule*: the points within ``radius`` of
-a segment ``a``-``b`` fixed in a frame (a sphere when ``a == b``); obstacles get oriented boxes. A
-``getClosestPoints`` query may then be skipped when the volumes are farther apart than
-:data:`PREFILTER_MARGIN_M` (see :mod:`.prefilter`).
-
-Why a capsule contains the geometry
------------------------------------
-A capsule is convex (the Minkowski sum of a segment and a ball). :func:`shape_points` describes each
-collision shape as balls ``B(p_i, e_i)`` whose convex hull contains the shape:
-
-* a mesh (how Bullet's URDF importer loads ``.obj`` files, the Panda's meshes included) is the convex
-  hull of its vertices (scaled by the mesh scale), grown by Bullet's collision margin, which the URDF
-  importer sets to 1 mm (:data:`MESH_MARGIN_M`): balls of radius ``MESH_MARGIN_M`` at the vertices;
-  a concave triangle mesh lies inside that hull too;
-* a box is the hull of its 8 corners (Bullet keeps a box's margin inside its half extents), a sphere
-  is one ball, a cylinder lies inside the capsule of the same radius around its axis, a capsule is
-  the hull of two balls at the ends of its axis. Any other shape (a plane, a height field) is
-  unbounded: its link is never skipped.
-
-The points are expressed in the link's URDF frame (collision frames are given relative to the link's
-inertial frame, whose offset from the link frame is constant). :func:`fit_capsule` picks any axis and
-segment and then sets ``radius = max_i (dist(p_i, segment) + e_i)``, computed exactly: every ball is
-inside the capsule, so (by convexity) is their hull, so is the shape. ``tests/world/test_validate.py``
-checks this against Bullet itself by probing every volume from many directions.
-
-Obstacles get oriented boxes (:func:`body_boxes`): a box, sphere, cylinder or capsule shape its own box
-(Bullet keeps those shapes' margins inside their dimensions); a link with any other shape (a mesh, say)
-Bullet's ``getAABB``, the broad-phase box that contains the shape with whatever margin Bullet gave it.
-PyBullet computes ``getAABB`` from the body's current world transform on every call (measured: it
-follows ``resetBasePositionAndOrientation`` without a collision pass); obstacles do not move while a
-path is re-checked.
+Robot links and the held object get one capsule each, obstacles oriented boxes; the re-check's prefilter
+(:mod:`tamp_cli.world.recheck.prefilter`) skips a query when they are farther apart than
+:data:`PREFILTER_MARGIN_M`. Why the volumes contain the geometry: ``docs/safety.md``.
 """
 
 from __future__ import annotations
@@ -146,7 +118,7 @@ def _minimax_centre(points: FloatArray, extras: FloatArray, iterations: int = 15
 
 
 def fit_capsule(points: FloatArray, extras: FloatArray) -> Capsule:
-    """A small capsule containing every ball ``B(points[i], extras[i])`` (see the module docstring).
+    """A small capsule containing every ball ``B(points[i], extras[i])`` (see docs/safety.md).
 
     Tries a sphere and capsules along the principal axis, keeps the smallest by volume; whatever the
     choice, the radius is the exact ``max_i dist(p_i, segment) + e_i`` (plus 1 nm of rounding slack).

@@ -193,7 +193,7 @@ class CollisionChecker:
         """Ignore every contact with these bodies (replaces the previous set; pass ``()`` to clear).
 
         Ignored bodies and allowed contacts are world state (:attr:`World.filters`): every checker
-        of the world and :func:`~tamp_cli.world.validate.validate_path` see them.
+        of the world and :func:`~tamp_cli.world.recheck.validate.validate_path` see them.
         """
         self.world.filters.set_ignored(names)
 

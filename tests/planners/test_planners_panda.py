@@ -12,7 +12,7 @@ from planners import make_planner
 from tamp_cli.motion.ompl_query import build_setup
 from tamp_cli.scenario import load_scenario
 from tamp_cli.world.collision import CollisionChecker
-from tamp_cli.world.validate import validate_path
+from tamp_cli.world.recheck.validate import validate_path
 from tamp_cli.world.world import World
 from tests.conftest import PAPER_SCENARIO
 

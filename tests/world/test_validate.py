@@ -13,8 +13,15 @@ from tamp_cli.world import robot
 from tamp_cli.world.bounds import PREFILTER_MARGIN_M, Capsule, body_boxes, held_capsule, link_capsules, rotation
 from tamp_cli.world.collision import DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M, CollisionChecker
 from tamp_cli.world.kinematics import Kinematics
-from tamp_cli.world.prefilter import Prefilter, segment_distance
-from tamp_cli.world.validate import PathCheck, _batches, _relevant_queries, _split, first_collision, validate_path
+from tamp_cli.world.recheck.prefilter import Prefilter, segment_distance
+from tamp_cli.world.recheck.validate import (
+    PathCheck,
+    _batches,
+    _relevant_queries,
+    _split,
+    first_collision,
+    validate_path,
+)
 from tamp_cli.world.world import World
 
 from .conftest import ABOVE_TABLE_Q, INTO_TABLE_Q, SELF_COLLISION_Q, tray_grasp

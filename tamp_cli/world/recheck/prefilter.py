@@ -1,33 +1,8 @@
 """Which ``getClosestPoints`` queries of the path re-check can be skipped, for many states at once.
 
-:func:`~tamp_cli.world.validate.validate_path` splits its queries into single robot links (plus the held
-object's). A query is skipped at a state only when a *lower bound* on its pair's distance exceeds
-:data:`~tamp_cli.world.bounds.PREFILTER_MARGIN_M` (5 mm): the geometry is then at least that far apart,
-cannot penetrate by more than the tolerance, and the query could not have reported a collision. The
-bounds, in metres, the cheapest first (a query stays needed only if every bound is at most the margin):
-
-* the fixed base against an obstacle: neither moves, so the query's answer is the same at every state;
-  the re-check runs it once and the prefilter only replays "always" (it collides) or "never";
-* a link fixed to the hand (``panda_link7``) against the held object: their relative pose is fixed, so
-  their distance is measured once at calibration (less 1 µm for numerical noise);
-* capsule against capsule (:mod:`.bounds`): the distance of their bounding balls (midpoint, radius plus
-  half length), first between the boxes the midpoints sweep over the whole batch of states, then
-  state by state; then the exact segment-segment distance minus both radii. That is the smallest of
-  the four endpoint-to-segment distances and, when the two lines' closest points fall inside both
-  segments, the distance between those (the distance is convex on the parameter square, so its
-  minimum is the interior critical point or lies on the boundary, i.e. at an endpoint of one
-  segment); every candidate is a distance between real points of the segments;
-* two links moved relative to each other by one or two arm joints only: the table bound of
-  :mod:`.pairtable` (measured distances on a grid, less a Lipschitz allowance);
-* capsule against obstacle: the bounding ball against the obstacle's world AABB (swept over the batch,
-  then per state), against each of its oriented boxes, then ``min_j dist(p_j, box) - radius - h`` with
-  ``p_j`` equally spaced along the segment and ``h`` half their spacing (distance to a box is
-  1-Lipschitz, and every point of the segment is within ``h`` of some ``p_j``).
-
-The link frames come from :class:`~tamp_cli.world.kinematics.Kinematics`, checked against PyBullet at
-the first state of every re-check (if it disagrees, nothing is skipped). :func:`plan_for` reuses a
-prefilter while the queries, the held object, the finger opening and every obstacle's pose and AABB
-are unchanged.
+A query is skipped at a state only when a lower bound on its pair's distance exceeds
+:data:`~tamp_cli.world.bounds.PREFILTER_MARGIN_M` (5 mm), so the re-check's verdict is unchanged. The
+bounds (fixed pairs, capsules, pair tables, boxes) and why each is a lower bound: ``docs/safety.md``.
 """
 
 from __future__ import annotations
@@ -80,8 +55,7 @@ def _point_segment(p: FloatArray, a: FloatArray, d: FloatArray, dd: FloatArray) 
 
 
 def segment_distance(a1: FloatArray, b1: FloatArray, a2: FloatArray, b2: FloatArray) -> FloatArray:
-    """Distance [m] between segments a1-b1 and a2-b2 (arrays (3, ...), coordinate first; see the module
-    docstring)."""
+    """Distance [m] between segments a1-b1 and a2-b2 (arrays (3, ...), coordinate first; why: docs/safety.md)."""
     d1, d2 = b1 - a1, b2 - a2
     e1, e2 = _dot(d1, d1), _dot(d2, d2)
     best = np.minimum(

@@ -16,8 +16,8 @@ Edges are checked in order, every ``resolution`` (0.005 rad by default: twice as
 planners' 0.01 rad edge check).
 
 By default a sound prefilter (:mod:`.prefilter`) skips the queries whose pair it proves to be more
-than 5 mm apart at a state, from bounding volumes that contain the geometry (:mod:`.bounds`), distance
-tables of link pairs that only two joints move (:mod:`.pairtable`) and distances that cannot change
+than 5 mm apart at a state, from bounding volumes that contain the geometry (:mod:`tamp_cli.world.bounds`), distance
+tables of link pairs that only two joints move (:mod:`tamp_cli.world.pairtable`) and distances that cannot change
 (the fixed base against obstacles, ``panda_link7`` against the held object), measured once per re-check.
 Whole-robot queries are split into one query per link for it: the same pairs, tolerances and points.
 Every other query runs as without it, so the verdict, the failing state and pair, the distance and the
@@ -36,7 +36,7 @@ import pybullet
 
 from tamp_cli.world import pb, robot
 from tamp_cli.world.collision import CLOSEST_QUERY_M, DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M
-from tamp_cli.world.prefilter import QueryKey, plan_for
+from tamp_cli.world.recheck.prefilter import QueryKey, plan_for
 from tamp_cli.world.world import World
 
 #: Default state spacing of the re-check [rad, L2].
