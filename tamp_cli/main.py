@@ -12,6 +12,7 @@ from tamp_cli import __version__
 from tamp_cli.commands.bench import bench_command
 from tamp_cli.commands.pddl import pddl_command
 from tamp_cli.commands.plan import plan_command
+from tamp_cli.commands.scenarios import app as scenarios_app
 from tamp_cli.commands.schema import schema_command
 from tamp_cli.commands.validate import validate_command
 
@@ -50,6 +51,7 @@ app.command("pddl")(pddl_command)
 app.command("validate")(validate_command)
 app.command("schema")(schema_command)
 app.command("bench")(bench_command)
+app.add_typer(scenarios_app)
 
 
 def _register_optional() -> None:

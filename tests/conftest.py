@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -24,6 +25,15 @@ PAPER_PLAN = [
     "allow_wiping(table1)",
     "wipe(table1, sponge)",
 ]
+
+
+@pytest.fixture(scope="session")
+def mbm_dir() -> Iterator[Path]:
+    """The shipped MotionBenchMaker sample (three Panda sets), extracted once per test session."""
+    from tamp_cli.shipped import extract_mbm_sample
+
+    with extract_mbm_sample() as root:
+        yield root
 
 
 @pytest.fixture()

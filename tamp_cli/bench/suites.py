@@ -10,9 +10,10 @@ import numpy as np
 from tamp_cli.bench.pairs import sample_pairs
 from tamp_cli.bench.spec import BenchConfig, Experiment, Query
 from tamp_cli.errors import InputError
+from tamp_cli.shipped import mbm_sample, resolve_scenario, scenario_path
 
 __all__ = [
-    "default_mbm_path",
+    "DEFAULT_SCENARIO",
     "default_scenario",
     "distance_label",
     "find_mbm_sets",
@@ -20,18 +21,13 @@ __all__ = [
     "table_experiments",
 ]
 
-_REPO = Path(__file__).resolve().parents[2]
+#: The shipped scenario whose scene the table suite uses by default.
+DEFAULT_SCENARIO = "table_cleaning"
 
 
 def default_scenario() -> Path:
-    """The table-cleaning scenario shipped with the repository (``scenarios/table_cleaning.yaml``)."""
-    return _REPO / "scenarios" / "table_cleaning.yaml"
-
-
-def default_mbm_path() -> Path | None:
-    """``../shared/benchmarks/mbm`` relative to the repository, if it exists."""
-    path = _REPO.parent / "shared" / "benchmarks" / "mbm"
-    return path if path.is_dir() else None
+    """The file of the shipped table-cleaning scenario (package data)."""
+    return scenario_path(DEFAULT_SCENARIO)
 
 
 def distance_label(distance: float) -> str:
@@ -51,7 +47,7 @@ def table_experiments(config: BenchConfig) -> list[Experiment]:
     from tamp_cli.world.scene import scenario_to_world_spec
     from tamp_cli.world.world import World
 
-    path = config.scenario or default_scenario()
+    path = resolve_scenario(config.scenario) if config.scenario is not None else default_scenario()
     scenario = load_scenario(path)
     spec = scenario_to_world_spec(scenario)
     labels = [distance_label(d) for d in config.distances]
@@ -106,42 +102,44 @@ def _has_problems(folder: Path) -> bool:
 
 
 def mbm_experiments(config: BenchConfig) -> list[Experiment]:
-    """One experiment per MotionBenchMaker problem (``config.trials`` runs each), grouped by set.
+    """One experiment per MotionBenchMaker problem (``config.trials`` runs each), grouped by set. The
+    problems come from ``config.mbm_path``, else ``$TAMP_MBM_DIR``, else the shipped sample.
 
     Raises:
         InputError: a missing folder, or an unreadable or unsupported MoveIt file (the loader names the file
             and the field).
     """
+    with mbm_sample(config.mbm_path) as root:
+        return [e for set_dir in find_mbm_sets(root) for e in _set_experiments(set_dir, config)]
+
+
+def _set_experiments(set_dir: Path, config: BenchConfig) -> list[Experiment]:
     from tamp_cli.moveit import list_problems, load_mbm_problem, to_world_spec
 
-    root = config.mbm_path or default_mbm_path()
-    if root is None:
-        raise InputError("--suite mbm needs a PATH (no ../shared/benchmarks/mbm next to the repository)")
+    indices = list_problems(set_dir)
+    if config.max_problems is not None:
+        indices = indices[: config.max_problems]
     experiments = []
-    for set_dir in find_mbm_sets(Path(root)):
-        indices = list_problems(set_dir)
-        if config.max_problems is not None:
-            indices = indices[: config.max_problems]
-        for index in indices:
-            problem = load_mbm_problem(set_dir, index)
-            spec = to_world_spec(problem.scene)
-            name = f"{problem.set_name}/{index:04d}"
-            start = np.array(problem.start, dtype=np.float64)
-            goal = np.array(problem.goal, dtype=np.float64)
-            queries = tuple(Query(name, k, start, goal) for k in range(config.trials))
-            experiments.append(
-                Experiment(
-                    key=f"mbm-{problem.set_name}-{index:04d}",
-                    suite="mbm",
-                    group=problem.set_name,
-                    name=f"mbm_{problem.set_name}_{index:04d}",
-                    world_spec=spec,
-                    queries=queries,
-                    parameters=(
-                        ("problem_set", "VARCHAR(128)", problem.set_name),
-                        ("problem_index", "INTEGER", str(index)),
-                        ("start_goal_distance", "REAL", repr(float(np.linalg.norm(goal - start)))),
-                    ),
-                )
+    for index in indices:
+        problem = load_mbm_problem(set_dir, index)
+        spec = to_world_spec(problem.scene)
+        name = f"{problem.set_name}/{index:04d}"
+        start = np.array(problem.start, dtype=np.float64)
+        goal = np.array(problem.goal, dtype=np.float64)
+        queries = tuple(Query(name, k, start, goal) for k in range(config.trials))
+        experiments.append(
+            Experiment(
+                key=f"mbm-{problem.set_name}-{index:04d}",
+                suite="mbm",
+                group=problem.set_name,
+                name=f"mbm_{problem.set_name}_{index:04d}",
+                world_spec=spec,
+                queries=queries,
+                parameters=(
+                    ("problem_set", "VARCHAR(128)", problem.set_name),
+                    ("problem_index", "INTEGER", str(index)),
+                    ("start_goal_distance", "REAL", repr(float(np.linalg.norm(goal - start)))),
+                ),
             )
+        )
     return experiments

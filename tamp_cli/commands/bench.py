@@ -33,7 +33,8 @@ def bench_command(
     path: Annotated[
         Path | None,
         typer.Argument(
-            help="--suite mbm: a MotionBenchMaker set folder or a folder of sets (default ../shared/benchmarks/mbm).",
+            help="--suite mbm: a MotionBenchMaker set folder or a folder of sets (default: $TAMP_MBM_DIR, else the "
+            "shipped sample of three Panda sets).",
             show_default=False,
         ),
     ] = None,
@@ -56,7 +57,7 @@ def bench_command(
     ] = None,
     scenario: Annotated[
         Path | None,
-        typer.Option("--scenario", help="Scene of the table suite (default scenarios/table_cleaning.yaml)."),
+        typer.Option("--scenario", help="Scene of the table suite: a file or a shipped name (default table_cleaning)."),
     ] = None,
     distances: Annotated[
         str | None,

@@ -8,6 +8,7 @@ from typing import Annotated, Any
 
 import typer
 
+from tamp_cli.commands.args import ScenarioArg
 from tamp_cli.console import abort, cli_errors, print_json, stdout
 from tamp_cli.errors import EXIT_NO_PLAN, InputError
 
@@ -29,7 +30,7 @@ def default_out_dir(scenario_name: str) -> Path:
 
 
 def plan_command(
-    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
+    scenario: ScenarioArg,
     planner: Annotated[
         str | None,
         typer.Option("--planner", "-p", help="Motion planner (see `tamp planners`); default: the scenario's."),
@@ -52,8 +53,10 @@ def plan_command(
     """Plan and run SCENARIO: task plan (Fast Downward), motions (OMPL), physics (PyBullet), verified goals."""
     with cli_errors():
         from tamp_cli.scenario import load_scenario
+        from tamp_cli.shipped import resolve_scenario
 
-        loaded = load_scenario(scenario)
+        scenario_file = resolve_scenario(scenario)
+        loaded = load_scenario(scenario_file)
         if task_only:
             _task_only(loaded, as_json)
             return
@@ -74,7 +77,7 @@ def plan_command(
 
         check_planner_params(options.planner, options.params)  # a bad --param fails now, not mid-run
         view = _TerminalView(enabled=not as_json)
-        report = run_scenario(loaded, options, scenario_file=str(scenario), on_event=view.on_event)
+        report = run_scenario(loaded, options, scenario_file=str(scenario_file), on_event=view.on_event)
         if as_json:
             print_json(report.as_dict())
         else:

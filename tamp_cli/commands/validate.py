@@ -2,26 +2,27 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated
 
 import typer
 
+from tamp_cli.commands.args import ScenarioArg
 from tamp_cli.console import cli_errors, print_json, stdout
 
 JsonOption = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")]
 
 
 def validate_command(
-    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.", show_default=False)],
+    scenario: ScenarioArg,
     as_json: JsonOption = False,
 ) -> None:
     """Check a scenario file (schema, names, `after:` cycles, geometry) and summarize it."""
     with cli_errors():
         from tamp_cli.scenario import load_scenario
         from tamp_cli.scenario.summary import summarize
+        from tamp_cli.shipped import resolve_scenario
 
-        summary = summarize(load_scenario(scenario))
+        summary = summarize(load_scenario(resolve_scenario(scenario)))
         if as_json:
             print_json({"file": str(scenario), "valid": True, **summary})
             return

@@ -65,10 +65,8 @@ def test_unreadable_moveit_file(tmp_path: Path) -> None:
     assert "scene0001.yaml" in error_line(result)
 
 
-def test_unsupported_moveit_field(tmp_path: Path) -> None:
-    src = Path(__file__).resolve().parents[3] / "shared" / "benchmarks" / "mbm" / "box_panda"
-    if not src.is_dir():
-        pytest.skip("no MotionBenchMaker sets next to the repository")
+def test_unsupported_moveit_field(tmp_path: Path, mbm_dir: Path) -> None:
+    src = mbm_dir / "box_panda"
     bad = tmp_path / "diff_set"
     bad.mkdir()
     scene = yaml.safe_load((src / "scene0001.yaml").read_text(encoding="utf-8"))

@@ -11,7 +11,7 @@ import pytest
 
 from tamp_cli.bench import BenchConfig, BenchHooks, Budget, run_bench
 from tamp_cli.bench.selection import resolve_planners
-from tamp_cli.bench.suites import default_mbm_path, table_experiments
+from tamp_cli.bench.suites import table_experiments
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.world import World
 
@@ -40,14 +40,11 @@ def test_ablation_variants_switch_off_one_mechanism_each() -> None:
         assert dict(spec.params) == {flag: "false"}
 
 
-def test_mbm_results_are_grouped_per_set(tmp_path: Path) -> None:
-    root = default_mbm_path()
-    if root is None:
-        pytest.skip("no MotionBenchMaker sets next to the repository")
+def test_mbm_results_are_grouped_per_set(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("TAMP_MBM_DIR", raising=False)  # no path, no variable: the shipped sample
     config = BenchConfig(
         suite="mbm",
         planners=("psbirrt",),
-        mbm_path=root,
         trials=1,
         max_problems=1,
         budget=Budget(time_limit_s=1.0, max_iterations=None),

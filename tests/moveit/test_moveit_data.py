@@ -1,11 +1,7 @@
-"""The MoveIt loader against the shipped MotionBenchMaker sets (/work/shared/benchmarks/mbm).
-
-The data folder is found next to the repository (``<repo>/../shared/benchmarks/mbm``) or at ``$TAMP_MBM_DIR``.
-"""
+"""The MoveIt loader against the MotionBenchMaker sample shipped as package data (the ``mbm_dir`` fixture)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -21,20 +17,6 @@ from tamp_cli.moveit import (
     to_world_spec,
 )
 
-
-def _mbm_dir() -> Path:
-    env = os.environ.get("TAMP_MBM_DIR")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2].parent / "shared" / "benchmarks" / "mbm"
-
-
-MBM_DIR = _mbm_dir()
-pytestmark = pytest.mark.skipif(
-    not MBM_DIR.is_dir(),
-    reason=f"MotionBenchMaker data not found at {MBM_DIR} (set TAMP_MBM_DIR to the folder holding the sets)",
-)
-
 # Objects per scene in each set (the same ids in the same order in all 100 scenes of a set).
 SET_OBJECTS = {
     "bookshelf_small_panda": ("Can1", "Can2", "Can3", "shelf_bottom", "shelf_top", "side_left", "side_right"),
@@ -47,8 +29,8 @@ SET_OBJECTS = {
 READY = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)  # every start in the three sets
 
 
-def test_box_panda_problem_1_obstacles() -> None:
-    problem = load_mbm_problem(MBM_DIR / "box_panda", 1)
+def test_box_panda_problem_1_obstacles(mbm_dir: Path) -> None:
+    problem = load_mbm_problem(mbm_dir / "box_panda", 1)
     scene = problem.scene
     assert (problem.set_name, problem.index) == ("box_panda", 1)
     assert scene.robot_model_name == "panda"
@@ -67,8 +49,8 @@ def test_box_panda_problem_1_obstacles() -> None:
     assert can.pose.position_m == (0.5408380884576693, 0.3580155146897772, -0.3762264457751537)
 
 
-def test_box_panda_problem_1_world_spec() -> None:
-    world = to_world_spec(load_mbm_problem(MBM_DIR / "box_panda", 1).scene)
+def test_box_panda_problem_1_world_spec(mbm_dir: Path) -> None:
+    world = to_world_spec(load_mbm_problem(mbm_dir / "box_panda", 1).scene)
     assert tuple(b.name for b in world.bodies) == SET_OBJECTS["box_panda"]
     assert world.base_position_m == (0.0, 0.0, 0.0)
     assert (world.finger_opening_m, world.joint4_upper_rad, world.floor) == (0.065, 0.0873, False)
@@ -79,8 +61,8 @@ def test_box_panda_problem_1_world_spec() -> None:
     assert base.position_m == (0.5699634262116842, 0.1630262043531711, -0.4862264457751538)
 
 
-def test_box_panda_problem_1_start_and_goal() -> None:
-    problem = load_mbm_problem(MBM_DIR / "box_panda", 1)
+def test_box_panda_problem_1_start_and_goal(mbm_dir: Path) -> None:
+    problem = load_mbm_problem(mbm_dir / "box_panda", 1)
     assert problem.start.shape == (7,) and problem.goal.shape == (7,)
     np.testing.assert_array_equal(problem.start, READY)
     goal = (0.4534448383669427, 1.7628, 0.1941262264518609, -0.8667848896139277, -0.3798524112731043,
@@ -93,8 +75,8 @@ def test_box_panda_problem_1_start_and_goal() -> None:
     assert problem.request.num_planning_attempts == 2
 
 
-def test_allowed_collision_pairs() -> None:
-    scene = load_mbm_problem(MBM_DIR / "box_panda", 1).scene
+def test_allowed_collision_pairs(mbm_dir: Path) -> None:
+    scene = load_mbm_problem(mbm_dir / "box_panda", 1).scene
     pairs = scene.allowed_collisions
     assert len(pairs) == 34
     assert all(a < b for a, b in pairs)
@@ -107,8 +89,8 @@ def test_allowed_collision_pairs() -> None:
 
 
 @pytest.mark.parametrize("set_name", sorted(SET_OBJECTS))
-def test_every_problem_loads(set_name: str) -> None:
-    set_dir = MBM_DIR / set_name
+def test_every_problem_loads(mbm_dir: Path, set_name: str) -> None:
+    set_dir = mbm_dir / set_name
     assert list_problems(set_dir) == list(range(1, 101))
     problems = load_mbm_set(set_dir)
     assert len(problems) == 100
