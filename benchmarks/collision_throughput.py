@@ -32,6 +32,7 @@ import numpy as np
 import pybullet
 
 from tamp_cli.scenario import Scenario, load_scenario
+from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.filters import GROUP_ALL
 from tamp_cli.world.ik import IKStatus, solve_ik
@@ -46,7 +47,7 @@ def grasp_object(world: World, checker: CollisionChecker, name: str, rng: np.ran
     target = (hi[0] - 0.01, 0.5 * (lo[1] + hi[1]), hi[2] - 0.005)
     # Gripper pointing down, fingers closing along world x (across the object's +x wall).
     quat = pybullet.getQuaternionFromEuler((math.pi, 0.0, math.pi / 2))
-    with checker.allow_contacts_with(name):
+    with world.acm.allowing(gripper_touch(name, "grasp IK", "the fingers reach around it")):
         result = solve_ik(world, checker, target, quat, seeds=20, rng=rng)
     if result.status is not IKStatus.OK or result.q is None:
         raise SystemExit(f"no grasp of {name!r} found: {result.status.value} {result.colliding_pair}")

@@ -37,6 +37,7 @@ import pybullet
 
 from tamp_cli.moveit import MBM_FINGER_OPENING_M, list_problems, load_mbm_problem, to_world_spec
 from tamp_cli.scenario import load_scenario
+from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.bounds import PREFILTER_MARGIN_M
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKStatus, solve_ik
@@ -69,7 +70,7 @@ def table_world(held: str | None) -> tuple[World, np.ndarray]:
             if held.startswith("tray")
             else (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), hi[2] - 0.02)
         )
-        with checker.allow_contacts_with(held):
+        with world.acm.allowing(gripper_touch(held, "grasp IK", "the fingers reach around it")):
             result = solve_ik(world, checker, target, _DOWN, seeds=20, rng=np.random.default_rng(0))
         if result.status is not IKStatus.OK or result.q is None:
             raise SystemExit(f"no grasp of {held}: {result.status}")

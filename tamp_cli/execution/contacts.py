@@ -1,4 +1,4 @@
-"""Unplanned-contact monitoring during physics execution.
+"""Unplanned-contact monitoring during physics execution, by the same allowed-collision matrix as planning.
 
 Rules (checked every ``contact_every_steps`` physics steps, default every step):
 
@@ -6,14 +6,13 @@ Rules (checked every ``contact_every_steps`` physics steps, default every step):
   table, on a bin or on each other are not robot contacts and never count.
 * A contact point counts when Bullet's reported distance is below ``touch_distance_m`` (0.1 mm):
   touching or penetrating. Its penetration depth is ``max(0, -distance)``.
-* Robot–robot contacts (self-collision) are not environment contacts and are ignored.
-* The floor is never allowed, whatever the segment says.
-* The gripper links (``panda_hand``, both fingers) may touch the held object and, in CLOSE and OPEN
-  segments, the segment's object. Any other robot link touching the held object counts.
-* Any other body may be touched (by any robot link or by the held object) only if its name is in
-  the segment's ``allowed_contacts``.
+* Robot–robot contacts (self-collision) are not environment contacts and are ignored here (the audit,
+  :mod:`.audit`, measures them).
+* A contact is allowed exactly when the world's ACM (:mod:`tamp_cli.world.acm`) exempts its pair under
+  the segment's entries (:attr:`Segment.allowances`, the same entries its path was planned and
+  re-checked with) plus the grasp of the held object. The floor can never be allowed.
 * During a CLOSE segment the object being grasped still rests on its support: its own contacts are
-  not monitored until the next segment (a lift must list the support in ``allowed_contacts``).
+  not monitored until the next segment (a lift must allow the held object on its support).
 
 Contacts are aggregated into :class:`ContactEvent` records, one per (segment, robot part, other
 body), holding the deepest penetration, the largest normal force, the first and last sim time.
@@ -28,7 +27,8 @@ import pybullet
 
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.world import pb
-from tamp_cli.world.world import FLOOR_NAME, World
+from tamp_cli.world.acm import PairKey, grasp
+from tamp_cli.world.world import World
 
 _NORMAL_FORCE = 9
 
@@ -85,27 +85,29 @@ class ContactMonitor:
         self._segment: Segment | None = None
         self._segment_index = -1
         self._held: int | None = None
-        self._target: int | None = None
+        self._held_name: str | None = None
         self._watch_held = True
-        self._allowed: frozenset[int] = frozenset()
-        self._gripper = frozenset(world.gripper_links)
-        self._floor = world.body_id(FLOOR_NAME) if FLOOR_NAME in world.body_names else None
+        self._exempt: frozenset[PairKey] = frozenset()
 
     def begin_segment(self, index: int, segment: Segment) -> None:
         """Start applying ``segment``'s rules; ``index`` is its position in the executed sequence."""
         self._segment = segment
         self._segment_index = index
         self._open = {}
-        gripping = segment.kind in (SegmentKind.CLOSE, SegmentKind.OPEN) and segment.obj is not None
-        self._target = self.world.body_id(segment.obj) if gripping and segment.obj is not None else None
         self._watch_held = segment.kind is not SegmentKind.CLOSE
-        self._allowed = frozenset(
-            self.world.body_id(n) for n in segment.allowed_contacts if n in self.world.body_names
-        ) - ({self._floor} if self._floor is not None else set())
+        self._update_exempt()
 
     def set_held(self, name: str | None) -> None:
         """The object now held by the gripper (None when nothing is held)."""
         self._held = self.world.body_id(name) if name is not None else None
+        self._held_name = name
+        self._update_exempt()
+
+    def _update_exempt(self) -> None:
+        entries = self._segment.allowances if self._segment is not None else ()
+        if self._held_name is not None:
+            entries = (*entries, grasp(self._held_name))
+        self._exempt = self.world.acm.exempt_pairs_for(entries, self._held_name, model=False)
 
     def check(self, sim_time_s: float) -> int:
         """Record the unplanned contacts present now; returns how many (part, body) pairs there are."""
@@ -115,22 +117,23 @@ class ContactMonitor:
         w, c = self.world, self.world.client
         robot = w.robot
         found: dict[tuple[str, str], tuple[float, float]] = {}
+        exempt = self._exempt
         for pt in pybullet.getContactPoints(bodyA=robot, physicsClientId=c):
             other = pt[pb.CONTACT_BODY_B]
             if other == robot or pt[pb.CONTACT_DISTANCE] >= self.touch_distance_m:
                 continue
             link = pt[pb.CONTACT_LINK_A]
-            if other in (self._held, self._target):
-                if link in self._gripper:
-                    continue
-            elif other in self._allowed:
+            if (robot, link, other, pt[pb.CONTACT_LINK_B]) in exempt:
                 continue
             self._merge(found, (w.name_of(robot, link), w.name_of(other)), pt)
         if self._held is not None and self._watch_held:
-            held_name = w.name_of(self._held)
-            for pt in pybullet.getContactPoints(bodyA=self._held, physicsClientId=c):
+            held = self._held
+            held_name = w.name_of(held)
+            for pt in pybullet.getContactPoints(bodyA=held, physicsClientId=c):
                 other = pt[pb.CONTACT_BODY_B]
-                if other == robot or other in self._allowed or pt[pb.CONTACT_DISTANCE] >= self.touch_distance_m:
+                if other == robot or pt[pb.CONTACT_DISTANCE] >= self.touch_distance_m:
+                    continue
+                if (held, pt[pb.CONTACT_LINK_A], other, pt[pb.CONTACT_LINK_B]) in exempt:
                     continue
                 self._merge(found, (held_name, w.name_of(other)), pt)
         for key, (depth, force) in found.items():

@@ -25,6 +25,7 @@ from tamp_cli.motion.grasps import Grasp, compose, grasp_candidates, inverse, re
 from tamp_cli.motion.placement import drop_into, release_poses
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.scenario.model import Scenario, shape_size
+from tamp_cli.world.acm import Scope, gripper_touch, held_touch
 from tamp_cli.world.ik import IKStatus
 
 FloatArray = NDArray[np.float64]
@@ -108,9 +109,10 @@ class ActionPlanner:
 
         # Solve every candidate's grasp IK first and try the ones furthest from the joint limits first:
         # a wrist at its limit cannot follow the straight lines that come next (approach, lift, strokes).
+        grip = gripper_touch(obj, f"{action}/approach, grasp", f"the fingers close around {obj}", Scope.PRIMITIVE)
         solved: list[tuple[float, Grasp, FloatArray]] = []
         for grasp in grasps[: ctx.settings.max_candidates]:
-            with ctx.checker.allow_contacts_with(obj):
+            with ctx.allowing(grip):
                 ik = ctx.ik(grasp.position_m, grasp.quat_xyzw, q0)
             if ik.status is not IKStatus.OK or ik.q is None:
                 tried[f"grasp IK {ik.status.value}"] += 1
@@ -125,7 +127,7 @@ class ActionPlanner:
                 tried[f"pre-grasp IK {pre.status.value}"] += 1
                 self._count_blocker(blockers, pre.colliding_pair, obj)
                 continue
-            with ctx.checker.allow_contacts_with(obj):
+            with ctx.allowing(grip):
                 approach = ctx.line(index, "approach", pre.q, [above, grasp.position_m], grasp.quat_xyzw)
             if not approach.ok or approach.path is None:
                 tried["approach line"] += 1
@@ -134,7 +136,8 @@ class ActionPlanner:
             w.set_joints(q_grasp)
             w.attach(obj)
             lifted = (grasp.position_m[0], grasp.position_m[1], grasp.position_m[2] + LIFT_HEIGHT_M)
-            with ctx.touching(support):
+            leave = held_touch(obj, support, f"{action}/lift", f"{obj} is lifted off {support}")
+            with ctx.allowing(leave):
                 lift = ctx.line(index, "lift", q_grasp, [grasp.position_m, lifted], grasp.quat_xyzw)
             undo()
             if not lift.ok or lift.path is None:
@@ -149,18 +152,9 @@ class ActionPlanner:
             return ActionMotion(
                 [
                     Segment(index, action, "move to pre-grasp", SegmentKind.FREE, move.path),
-                    Segment(index, action, "approach", SegmentKind.CARTESIAN, approach.path, obj, frozenset({obj})),
-                    Segment(index, action, "grasp", SegmentKind.CLOSE, q_grasp[None, :], obj, frozenset({obj})),
-                    Segment(
-                        index,
-                        action,
-                        "lift",
-                        SegmentKind.CARTESIAN,
-                        lift.path,
-                        obj,
-                        frozenset(n for n in (obj, support) if n is not None),
-                        finger_opening_m=0.0,
-                    ),
+                    Segment(index, action, "approach", SegmentKind.CARTESIAN, approach.path, obj, (grip,)),
+                    Segment(index, action, "grasp", SegmentKind.CLOSE, q_grasp[None, :], obj, (grip,)),
+                    Segment(index, action, "lift", SegmentKind.CARTESIAN, lift.path, obj, (leave,), 0.0),
                 ]
             )
         summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())
@@ -217,7 +211,8 @@ class ActionPlanner:
             w.set_joints(ik.q)
             w.detach()
             retreat_to = (tcp_pos[0], tcp_pos[1], tcp_pos[2] + APPROACH_HEIGHT_M)
-            with ctx.checker.allow_contacts_with(obj):
+            let_go = gripper_touch(obj, f"{action}/release, retreat", f"the fingers let go of {obj}", Scope.PRIMITIVE)
+            with ctx.allowing(let_go):
                 retreat = ctx.line(index, "retreat", ik.q, [tcp_pos, retreat_to], tcp_quat)
             if not retreat.ok or retreat.path is None:
                 w.set_joints(q0)
@@ -229,8 +224,8 @@ class ActionPlanner:
             return ActionMotion(
                 [
                     Segment(index, action, "transfer", SegmentKind.FREE, move.path, obj, finger_opening_m=0.0),
-                    Segment(index, action, "release", SegmentKind.OPEN, ik.q[None, :], obj, frozenset({obj})),
-                    Segment(index, action, "retreat", SegmentKind.CARTESIAN, retreat.path, obj, frozenset({obj})),
+                    Segment(index, action, "release", SegmentKind.OPEN, ik.q[None, :], obj, (let_go,)),
+                    Segment(index, action, "retreat", SegmentKind.CARTESIAN, retreat.path, obj, (let_go,)),
                 ]
             )
         summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common()) or "no release pose"
@@ -273,7 +268,7 @@ class ActionPlanner:
         pos, _ = self.world.link_pose(self.world.link_index["panda_link2"])
         return pos
 
-    def _support_below(self, obj: str) -> str | None:
+    def _support_below(self, obj: str) -> str:
         w = self.world
         body = w.body_id(obj)
         lo, hi = pybullet.getAABB(body, physicsClientId=w.client)

@@ -61,8 +61,8 @@ def follow_line(
 ) -> CartesianResult:
     """Follow the tool polyline ``points`` (the first is where ``q_start`` puts the tool) at ``quat_xyzw``.
 
-    Collision allowances (e.g. fingers touching the object being grasped) are the caller's: set them on
-    the checker around this call.
+    Collision allowances (e.g. fingers touching the object being grasped) are the caller's: entries of the
+    world's allowed-collision matrix around this call (:meth:`MotionContext.allowing`).
     """
     waypoints = [np.asarray(q_start, dtype=float)]
     for k, target in enumerate(polyline_points(points, step_m)[1:], start=1):

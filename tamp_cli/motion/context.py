@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from tamp_cli.geometry import Quat, Vec3
 from tamp_cli.motion.cartesian import CartesianResult, follow_line
 from tamp_cli.motion.ompl_query import MotionResult, MotionStatus, path_length, plan_motion
+from tamp_cli.world.acm import Allowance
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKResult, solve_ik
 from tamp_cli.world.world import World
@@ -106,15 +107,12 @@ class MotionContext:
 
     # ----------------------------------------------------------------------------- allowances
     @contextmanager
-    def touching(self, *names: str | None) -> Iterator[None]:
-        """Within the block the hand and what it holds may touch these bodies."""
-        previous = self.world.filters.ignored
-        allowed = [n for n in names if n]
-        self.checker.set_ignored(set(previous) | set(allowed))
-        try:
-            yield
-        finally:
-            self.checker.set_ignored(previous)
+    def allowing(self, *entries: Allowance) -> Iterator[tuple[Allowance, ...]]:
+        """Within the block the planning world's allowed-collision matrix holds ``entries`` too: the planner's
+        checker, IK and the independent re-check all see them. The segments planned inside must carry the
+        same entries (:attr:`Segment.allowances`), for the execution monitor."""
+        with self.world.acm.allowing(*entries) as pushed:
+            yield pushed
 
     # ------------------------------------------------------------------------------- queries
     def next_seed(self) -> int:

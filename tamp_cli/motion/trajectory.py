@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+
+from tamp_cli.world.acm import Allowance
 
 FloatArray = NDArray[np.float64]
 
@@ -39,8 +41,9 @@ class Segment:
         kind: see :class:`SegmentKind`.
         path: (N, 7) joint waypoints [rad]; N >= 1. Consecutive waypoints are collision-free edges.
         obj: the object grasped (CLOSE), released (OPEN), or carried during this segment, if any.
-        allowed_contacts: bodies the robot (and what it carries) may touch during this segment without it
-            counting as an unplanned contact, e.g. the object being grasped, or the table while wiping.
+        allowances: the allowed-collision-matrix entries (:mod:`tamp_cli.world.acm`) its path was planned and
+            re-checked with, and that the execution monitor applies: e.g. the fingers may touch the object
+            being grasped, the sponge the table while wiping. The grasp of a held object is implied.
         finger_opening_m: finger joint position [m] to hold during the segment (each finger).
     """
 
@@ -50,7 +53,7 @@ class Segment:
     kind: SegmentKind
     path: FloatArray
     obj: str | None = None
-    allowed_contacts: frozenset[str] = field(default_factory=frozenset)
+    allowances: tuple[Allowance, ...] = ()
     finger_opening_m: float = 0.04
 
     def __post_init__(self) -> None:

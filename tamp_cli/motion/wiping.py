@@ -12,6 +12,7 @@ from tamp_cli.motion.context import FailureKind, MotionFailure, motion_failure_f
 from tamp_cli.motion.coverage_path import boustrophedon
 from tamp_cli.motion.grasps import compose, inverse, relative_transform, yaw_of
 from tamp_cli.motion.trajectory import Segment, SegmentKind
+from tamp_cli.world.acm import Scope, gripper_touch, held_touch
 from tamp_cli.world.ik import IKStatus
 
 if TYPE_CHECKING:
@@ -43,7 +44,7 @@ def wipe_table(ap: ActionPlanner, index: int, action: str, table: str, sponge: s
             s.kind,
             s.path,
             s.obj,
-            s.allowed_contacts,
+            s.allowances,
             s.finger_opening_m,
         )
         for s in taken.segments
@@ -84,7 +85,14 @@ def wipe_table(ap: ActionPlanner, index: int, action: str, table: str, sponge: s
         return _motion(failure=motion_failure_from(move, f"{action}: moving the sponge"))
     w.set_joints(ik.q)
     down_pos, _ = tcp(corners[0], contact_z)
-    with ctx.touching(table):
+    press = held_touch(
+        sponge,
+        table,
+        f"{action}/lower sponge, wipe strokes, raise sponge",
+        f"{sponge} is pressed onto {table} to wipe it",
+        Scope.PRIMITIVE,
+    )
+    with ctx.allowing(press):
         lower = ctx.line(index, "lower sponge", ik.q, [hover_pos, down_pos], tool_quat)
         if not lower.ok or lower.path is None:
             return _motion(
@@ -104,7 +112,7 @@ def wipe_table(ap: ActionPlanner, index: int, action: str, table: str, sponge: s
         return _motion(
             failure=MotionFailure(FailureKind.UNREACHABLE, f"{action}: raising the sponge failed ({raise_.reason})")
         )
-    contact = frozenset({sponge, table})
+    contact = (press,)
     segments += [
         Segment(index, action, "move sponge to the table", SegmentKind.FREE, move.path, sponge, finger_opening_m=0.0),
         Segment(index, action, "lower sponge", SegmentKind.CARTESIAN, lower.path, sponge, contact, 0.0),
@@ -138,7 +146,10 @@ def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Ve
         return _motion(failure=motion_failure_from(move, f"{action}: carrying {obj!r} back"))
     w.set_joints(ik.q)
     table = ap.scenario.table.name
-    with ctx.touching(table):
+    set_down = held_touch(
+        obj, table, f"{action}/put {obj} down, release {obj}", f"{obj} is set down on {table}", Scope.PRIMITIVE
+    )
+    with ctx.allowing(set_down):
         lower = ctx.line(index, f"put {obj} down", ik.q, [tcp_up, tcp_down], tcp_quat)
     if not lower.ok or lower.path is None:
         return _motion(
@@ -147,7 +158,8 @@ def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Ve
     q_down = lower.path[-1]
     w.set_joints(q_down)
     w.detach()
-    with ctx.checker.allow_contacts_with(obj):
+    let_go = gripper_touch(obj, f"{action}/release {obj}, retreat", f"the fingers let go of {obj}", Scope.PRIMITIVE)
+    with ctx.allowing(let_go):
         retreat = ctx.line(index, "retreat", q_down, [tcp_down, tcp_up], tcp_quat)
     if not retreat.ok or retreat.path is None:
         return _motion(
@@ -164,11 +176,11 @@ def place_on_table(ap: ActionPlanner, index: int, action: str, obj: str, pos: Ve
                 SegmentKind.CARTESIAN,
                 lower.path,
                 obj,
-                frozenset({obj, table}),
+                (set_down,),
                 0.0,
             ),
-            Segment(index, action, f"release {obj}", SegmentKind.OPEN, q_down[None, :], obj, frozenset({obj, table})),
-            Segment(index, action, "retreat", SegmentKind.CARTESIAN, retreat.path, obj, frozenset({obj})),
+            Segment(index, action, f"release {obj}", SegmentKind.OPEN, q_down[None, :], obj, (set_down, let_go)),
+            Segment(index, action, "retreat", SegmentKind.CARTESIAN, retreat.path, obj, (let_go,)),
         ]
     )
 

@@ -29,7 +29,7 @@ from tamp_cli.motion.trajectory import Segment, SegmentKind, split_path
 from tamp_cli.run.feedback import apply_effects, diverges, explain_failure, observe
 from tamp_cli.run.options import RunOptions
 from tamp_cli.run.outputs import write_outputs
-from tamp_cli.run.report import ActionReport, AttemptReport, RunReport
+from tamp_cli.run.report import ActionReport, AttemptReport, RunReport, allowed_collisions
 from tamp_cli.run.sync import sync_objects
 from tamp_cli.scenario.model import Fault, ReleaseOffsetFault, Scenario, SlipFault
 from tamp_cli.task.domain import TaskFacts, initial_facts
@@ -69,6 +69,7 @@ def run_scenario(
         report.message = f"interrupted by {type(exc).__name__}: {exc}"
         raise
     finally:
+        report.allowed_collisions = allowed_collisions(executed, planning.acm.model_pairs)
         try:
             write_outputs(
                 scenario, options, report, executed, execution,
@@ -335,6 +336,7 @@ def _outcome_dict(o: SegmentOutcome) -> dict[str, Any]:
         "max_tracking_error_rad": o.max_tracking_error_rad,
         "final_error_rad": o.final_error_rad,
         "unplanned_contacts": [c.describe() for c in o.contacts],
+        "allowed": [f"{', '.join(e.parts())} may touch {e.body}" for e in o.segment.allowances],
         "coverage_after": o.coverage_after if o.segment.kind is SegmentKind.WIPE else None,
     }
 

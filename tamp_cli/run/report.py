@@ -11,7 +11,8 @@ from typing import Any
 
 from tamp_cli import __version__
 from tamp_cli.atomic import write_json
-from tamp_cli.motion.trajectory import Segment
+from tamp_cli.motion.trajectory import Segment, SegmentKind
+from tamp_cli.world.acm import Allowance, grasp
 
 REPORT_SCHEMA = 1
 
@@ -78,6 +79,7 @@ class RunReport:
     times_s: dict[str, float] = field(default_factory=lambda: {"task": 0.0, "motion": 0.0, "execution": 0.0})
     outputs: dict[str, str] = field(default_factory=dict)
     faults: list[str] = field(default_factory=list)
+    allowed_collisions: dict[str, Any] = field(default_factory=dict)
 
     @property
     def replans(self) -> int:
@@ -99,6 +101,20 @@ def segment_dict(seg: Segment) -> dict[str, Any]:
         "kind": seg.kind.value,
         "object": seg.obj,
         "waypoints_rad": [[round(float(v), 6) for v in q] for q in seg.path],
+    }
+
+
+def allowed_collisions(executed: list[Segment], model_pairs: tuple[tuple[str, str], ...]) -> dict[str, Any]:
+    """Every allowed-collision-matrix entry in force during an executed segment (the grasp of every object
+    grasped included), in first-use order, plus the robot model's exempt link pairs (for report.json)."""
+    used: dict[Allowance, None] = {}
+    for seg in executed:
+        used.update(dict.fromkeys(seg.allowances))
+        if seg.kind is SegmentKind.CLOSE and seg.obj is not None:
+            used[grasp(seg.obj)] = None
+    return {
+        "entries": [e.as_dict() for e in used],
+        "robot_model_pairs": [list(p) for p in model_pairs],
     }
 
 

@@ -2,7 +2,8 @@
 
 One state check poses the arm with one ``resetJointStatesMultiDof`` call, moves the held object with
 the hand, runs ``performCollisionDetection`` and reads every contact with one ``getContactPoints()``
-call. Bullet only computes the pairs that can matter (see :mod:`.filters`); each reported penetration
+call. Bullet only computes the pairs that can matter (see :mod:`.filters`), contacts of pairs that the
+world's allowed-collision matrix exempts (:mod:`.acm`) are dropped, and each reported penetration
 is then confirmed with a stateless ``getClosestPoints`` on that pair, because the contact cache
 sometimes still holds a penetration from an earlier pose (measured.md: about 1 state in 20,000), and
 because Bullet's box-box contact algorithm over-reports the depth of shallow edge contacts (a tilted
@@ -21,8 +22,6 @@ from __future__ import annotations
 import functools
 import math
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from operator import le
 
 import numpy as np
@@ -162,13 +161,13 @@ class CollisionChecker:
         c = w.client
         pybullet.performCollisionDetection(physicsClientId=c)
         keys = set(self._base_hits)
-        skip, ignored = w.filters.skip, w.filters.ignored_bodies
+        skip = w.acm.exempt_pairs()
         seen: set[tuple[int, int, int, int]] = set()
         movers = {w.robot, w.attached.body if w.attached is not None else w.robot}
         for pt in pybullet.getContactPoints(physicsClientId=c):
             if pt[_DIST] < -self.tolerance_m:
                 key = (pt[_BODY_A], pt[_LINK_A], pt[_BODY_B], pt[_LINK_B])
-                if key in skip or key[0] in ignored or key[2] in ignored or key in seen:
+                if key in skip or key in seen:
                     continue
                 if key[0] not in movers and key[2] not in movers:
                     continue
@@ -188,28 +187,6 @@ class CollisionChecker:
             a, b = b, a
         return (w.name_of(*a), w.name_of(*b))
 
-    # ------------------------------------------------------------------------- allowed contacts
-    def set_ignored(self, names: set[str] | frozenset[str] | tuple[str, ...] | list[str]) -> None:
-        """Ignore every contact with these bodies (replaces the previous set; pass ``()`` to clear).
-
-        Ignored bodies and allowed contacts are world state (:attr:`World.filters`): every checker
-        of the world and :func:`~tamp_cli.world.recheck.validate.validate_path` see them.
-        """
-        self.world.filters.set_ignored(names)
-
-    @contextmanager
-    def allow_contacts_with(self, object_name: str) -> Iterator[None]:
-        """Within the block, the hand, the fingers and the held object may touch ``object_name``.
-
-        E.g. the object being grasped during the approach, or the table a held object is lifted from.
-        The arm's other links still may not.
-        """
-        self.world.filters.allow(object_name)
-        try:
-            yield
-        finally:
-            self.world.filters.disallow(object_name)
-
     # ------------------------------------------------------------------------------- internals
     def _in_bounds(self, values: list[float]) -> bool:
         return all(map(le, self._lower_list, values)) and all(map(le, values, self._upper_list))
@@ -217,7 +194,7 @@ class CollisionChecker:
     def _free(self, values: list[float]) -> bool:
         """Collision-free at ``values`` (a list of 7 floats); no bounds check, no counting."""
         w = self.world
-        if self._base_key != (w.env_version, w.filters.version):
+        if self._base_key != (w.env_version, w.acm.version):
             self._refresh_base()
         if self._base_hits:
             return False
@@ -225,15 +202,14 @@ class CollisionChecker:
         c = w.client
         pybullet.performCollisionDetection(physicsClientId=c)
         limit = -self.tolerance_m
-        skip = w.filters.skip
-        ignored = w.filters.ignored_bodies
+        skip = w.acm.exempt_pairs()
         robot_body = w.robot
         held = w.attached.body if w.attached is not None else robot_body
         refuted: set[tuple[int, int, int, int]] | None = None  # pairs already re-measured as free
         for pt in pybullet.getContactPoints(physicsClientId=c):
             if pt[_DIST] < limit:
                 key = (pt[_BODY_A], pt[_LINK_A], pt[_BODY_B], pt[_LINK_B])
-                if key in skip or key[0] in ignored or key[2] in ignored or (refuted and key in refuted):
+                if key in skip or (refuted and key in refuted):
                     continue
                 if key[0] != robot_body and key[2] != robot_body and key[0] != held and key[2] != held:
                     continue  # obstacle vs obstacle (only computed in physics mode)
@@ -256,17 +232,15 @@ class CollisionChecker:
     def _refresh_base(self) -> None:
         """Check the fixed base link against every obstacle (it never moves, so once per change)."""
         w = self.world
-        self._base_key = (w.env_version, w.filters.version)
+        self._base_key = (w.env_version, w.acm.version)
         hits = []
-        ignored = w.filters.ignored_bodies
+        skip = w.acm.exempt_pairs()
         for body in w.environment_bodies():
-            if body in ignored:
-                continue
             points = pybullet.getClosestPoints(
                 w.robot, body, CLOSEST_QUERY_M, linkIndexA=pb.BASE_LINK, physicsClientId=w.client
             )
             for p in points:
-                if p[_DIST] < -self.base_tolerance_m:
+                if p[_DIST] < -self.base_tolerance_m and (w.robot, pb.BASE_LINK, body, int(p[_LINK_B])) not in skip:
                     hits.append((w.robot, pb.BASE_LINK, body, int(p[_LINK_B])))
                     break
         self._base_hits = hits

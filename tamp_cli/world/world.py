@@ -2,8 +2,9 @@
 
 A :class:`World` owns its physics client (never PyBullet's global default one), so several worlds can
 live side by side. It tracks bodies by name, poses the arm with one ``resetJointStatesMultiDof`` call,
-and carries a grasped object rigidly with the hand. Collision filtering (which pairs Bullet computes
-at all) is configured by :mod:`tamp_cli.world.filters`; the checker lives in :mod:`.collision`.
+and carries a grasped object rigidly with the hand. Which contacts do not count is the world's
+allowed-collision matrix (:mod:`tamp_cli.world.acm`); Bullet's filters follow it (:mod:`.filters`); the
+checker lives in :mod:`.collision`.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import pybullet_data
 from tamp_cli.errors import InputError, UnknownNameError, did_you_mean
 from tamp_cli.geometry import Primitive, Quat, Vec3, WorldSpec
 from tamp_cli.world import pb, robot
+from tamp_cli.world.acm import FLOOR_NAME as FLOOR_NAME
+from tamp_cli.world.acm import AllowedCollisionMatrix
 from tamp_cli.world.bodies import create_body
 from tamp_cli.world.filters import CollisionFilters
 
@@ -29,9 +32,8 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-#: The floor is a 20 m x 20 m slab under z = 0 rather than an infinite plane, whose bounding box
-#: would overlap every link and cost a narrow-phase test per link and state.
-FLOOR_NAME = "floor"
+#: The floor (:data:`FLOOR_NAME`) is a 20 m x 20 m slab under z = 0 rather than an infinite plane, whose
+#: bounding box would overlap every link and cost a narrow-phase test per link and state.
 _FLOOR_HALF_EXTENTS = (10.0, 10.0, 0.05)
 
 
@@ -63,6 +65,7 @@ class World:
         arm_joint_indices: PyBullet indices of the 7 arm joints.
         hand_link / ee_link: link indices of ``panda_hand`` and ``panda_grasptarget``.
         self_pairs: robot link-name pairs checked for self-collision.
+        acm: the allowed-collision matrix (which contacts do not count).
         filters: the collision filter state (which pairs Bullet computes).
     """
 
@@ -157,8 +160,13 @@ class World:
         self.attached: Attachment | None = None
         #: Incremented whenever an obstacle moves, appears, or is attached/detached.
         self.env_version = 0
+        self.acm = AllowedCollisionMatrix(self, on_change=self._acm_changed)
         self.filters = CollisionFilters(self)
         self.set_joints(self._q)
+
+    def _acm_changed(self) -> None:
+        if hasattr(self, "filters"):  # not while the ACM is built, before the filters exist
+            self.filters.refresh()
 
     def _register(self, name: str, body: int) -> None:
         if name in self._bodies or name in self.link_index or name == "robot":
@@ -294,7 +302,7 @@ class World:
         rel_pos, rel_quat = pybullet.multiplyTransforms(inv_pos, inv_quat, obj_pos, obj_quat)
         self.attached = Attachment(object_name, body, tuple(rel_pos), tuple(rel_quat))
         self.env_version += 1
-        self.filters.refresh()
+        self.acm.changed()
         log.debug("attached %s at hand offset %s", object_name, rel_pos)
         return self.attached
 
@@ -305,7 +313,7 @@ class World:
         name = self.attached.name
         self.attached = None
         self.env_version += 1
-        self.filters.refresh()
+        self.acm.changed()
         return name
 
     def _carry(self, att: Attachment) -> None:

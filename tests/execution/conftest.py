@@ -17,6 +17,7 @@ import pytest
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.scenario.load import load_scenario
 from tamp_cli.scenario.model import Scenario
+from tamp_cli.world.acm import Scope, gripper_touch, held_touch
 from tamp_cli.world.world import World
 
 SMALL_YAML = """\
@@ -126,14 +127,17 @@ def pick_plan(small_scenario: Scenario) -> PickPlan:
         retreat = straight_line(plan, q_bin, over_bin, over_bin + up(0.08), down)
     pick, place = "pick(box, table1)", "place(box, bin1)"
     k = SegmentKind
+    grip = (gripper_touch("box", f"{pick}/approach, grasp", "the fingers close around it", Scope.PRIMITIVE),)
+    leave = (held_touch("box", "table1", f"{pick}/lift", "it is lifted off the table"),)
+    let_go = (gripper_touch("box", f"{place}/release, retreat", "the fingers let go", Scope.PRIMITIVE),)
     segments = (
         Segment(0, pick, "transfer", k.FREE, np.array([home, q_above])),
-        Segment(0, pick, "approach", k.CARTESIAN, approach, allowed_contacts=frozenset({"box"})),
-        Segment(0, pick, "grasp", k.CLOSE, approach[-1:], obj="box", allowed_contacts=frozenset({"box"})),
-        Segment(0, pick, "lift", k.CARTESIAN, lift, obj="box", allowed_contacts=frozenset({"table1"})),
+        Segment(0, pick, "approach", k.CARTESIAN, approach, allowances=grip),
+        Segment(0, pick, "grasp", k.CLOSE, approach[-1:], obj="box", allowances=grip),
+        Segment(0, pick, "lift", k.CARTESIAN, lift, obj="box", allowances=leave),
         Segment(1, place, "transfer", k.FREE, np.array([lift[-1], q_bin]), obj="box"),
-        Segment(1, place, "release", k.OPEN, q_bin[None], obj="box", allowed_contacts=frozenset({"bin1"})),
-        Segment(1, place, "retreat", k.CARTESIAN, retreat, allowed_contacts=frozenset({"box"})),
+        Segment(1, place, "release", k.OPEN, q_bin[None], obj="box", allowances=let_go),
+        Segment(1, place, "retreat", k.CARTESIAN, retreat, allowances=let_go),
     )
     return PickPlan(small_scenario, segments, down, home)
 

@@ -14,6 +14,7 @@ from tamp_cli.execution.settings import ExecutionSettings
 from tamp_cli.execution.verify import GoalKind, Relation, locate, verify_goals
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.scenario.model import Scenario
+from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.world import World
 
 from .conftest import PickPlan, solve_ik, straight_line, up
@@ -97,9 +98,10 @@ def test_driving_into_the_table_is_an_unplanned_contact(pick_plan: PickPlan, exe
     assert max(e.max_penetration_m for e in events) > 0.0
     assert all(e.first_time_s <= e.last_time_s <= result.sim_time_s for e in events)
     assert result.contacts_per_action() == {"wipe(table1)": len(events)}
-    # the same dive with the table allowed (as for wiping) records nothing
+    # the same dive with the gripper allowed on the table records nothing
+    entry = gripper_touch("table1", "wipe(table1)/dive", "the test allows it")
     with World.from_scenario(pick_plan.scenario) as world:
-        allowed = [dataclasses.replace(s, allowed_contacts=frozenset({"table1"})) for s in segments]
+        allowed = [dataclasses.replace(s, allowances=(entry,)) for s in segments]
         assert PhysicsExecutor(world, pick_plan.scenario).execute(allowed, stop_on_failure=False).contacts == []
 
 

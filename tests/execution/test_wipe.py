@@ -8,6 +8,7 @@ import pytest
 
 from tamp_cli.execution.executor import PhysicsExecutor
 from tamp_cli.motion.trajectory import Segment, SegmentKind
+from tamp_cli.world.acm import Scope, gripper_touch, held_touch
 from tamp_cli.world.world import World
 
 from .conftest import PickPlan, solve_ik, straight_line, up
@@ -31,16 +32,19 @@ def test_one_stroke_covers_the_swept_strip(pick_plan: PickPlan, exec_world: Worl
         lower = straight_line(plan, q_a_high, a + up(0.05), a, down)
         stroke = straight_line(plan, lower[-1], a, b, down)
         raise_ = straight_line(plan, stroke[-1], b, b + up(0.05), down)
-    k, act, table = SegmentKind, "wipe(table1)", frozenset({"table1"})
+    k, act = SegmentKind, "wipe(table1)"
+    grip = (gripper_touch("sponge", "pick(sponge)/approach, grasp", "the fingers close around it", Scope.PRIMITIVE),)
+    leave = (held_touch("sponge", "table1", "pick(sponge)/lift", "it is lifted off the table"),)
+    table = (held_touch("sponge", "table1", f"{act}/lower, stroke, raise", "it wipes the table", Scope.PRIMITIVE),)
     segments = [
         Segment(0, "pick(sponge)", "transfer", k.FREE, np.array([pick_plan.home, q_above])),
-        Segment(0, "pick(sponge)", "approach", k.CARTESIAN, approach, allowed_contacts=frozenset({"sponge"})),
-        Segment(0, "pick(sponge)", "grasp", k.CLOSE, approach[-1:], obj="sponge"),
-        Segment(0, "pick(sponge)", "lift", k.CARTESIAN, lift, obj="sponge", allowed_contacts=table),
+        Segment(0, "pick(sponge)", "approach", k.CARTESIAN, approach, allowances=grip),
+        Segment(0, "pick(sponge)", "grasp", k.CLOSE, approach[-1:], obj="sponge", allowances=grip),
+        Segment(0, "pick(sponge)", "lift", k.CARTESIAN, lift, obj="sponge", allowances=leave),
         Segment(1, act, "transfer", k.FREE, np.array([lift[-1], q_a_high]), obj="sponge"),
-        Segment(1, act, "lower", k.CARTESIAN, lower, obj="sponge", allowed_contacts=table),
-        Segment(1, act, "stroke", k.WIPE, stroke, obj="sponge", allowed_contacts=table),
-        Segment(1, act, "raise", k.CARTESIAN, raise_, obj="sponge", allowed_contacts=table),
+        Segment(1, act, "lower", k.CARTESIAN, lower, obj="sponge", allowances=table),
+        Segment(1, act, "stroke", k.WIPE, stroke, obj="sponge", allowances=table),
+        Segment(1, act, "raise", k.CARTESIAN, raise_, obj="sponge", allowances=table),
     ]
     heights: list[float] = []
     ex = PhysicsExecutor(exec_world, scenario)

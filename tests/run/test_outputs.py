@@ -61,3 +61,17 @@ def test_every_report_field_is_documented(plan_run: PlanRunner) -> None:
     fields |= set(report["times_s"]) | set(report["options"]) | set(report["outputs"]) | {"recording", "error"}
     documented = set(re.findall(r"`([a-z_]+)`", OUTPUTS_DOC.read_text(encoding="utf-8")))
     assert sorted(fields - documented) == []
+
+
+def test_the_report_lists_every_allowed_collision_used(plan_run: PlanRunner) -> None:
+    report = plan_run(PAPER_SCENARIO).json("report.json")
+    entries = report["allowed_collisions"]["entries"]
+    listed = {
+        f"{', '.join(sorted(e['links']) + ([e['held']] if e['held'] else []))} may touch {e['body']}" for e in entries
+    }
+    used = {a for action in report["actions"] for seg in action["segments"] for a in seg["allowed"]}
+    assert used and used <= listed
+    gripper = {"panda_hand", "panda_leftfinger", "panda_rightfinger"}
+    assert all(set(e["links"]) <= gripper and e["body"] != "floor" and e["reason"] for e in entries)
+    assert {"sponge may touch table1", "panda_hand, panda_leftfinger, panda_rightfinger may touch mug"} <= listed
+    assert ["panda_link0", "panda_link1"] in report["allowed_collisions"]["robot_model_pairs"]

@@ -11,6 +11,7 @@ import pybullet
 import pytest
 
 from tamp_cli.scenario import Scenario, load_scenario
+from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKStatus, solve_ik
 from tamp_cli.world.world import World
@@ -52,7 +53,7 @@ def tray_grasp(world: World, checker: CollisionChecker, name: str = "tray1") -> 
     """A collision-free top grasp of the tray's +x wall (fingers open, allowed to touch the tray)."""
     lo, hi = pybullet.getAABB(world.body_id(name), physicsClientId=world.client)
     target = (hi[0] - 0.01, 0.5 * (lo[1] + hi[1]), hi[2] - 0.005)
-    with checker.allow_contacts_with(name):
+    with world.acm.allowing(gripper_touch(name, "grasp IK", "the fingers reach around it")):
         result = solve_ik(world, checker, target, DOWN_ACROSS_X, seeds=10, rng=np.random.default_rng(0))
     assert result.status is IKStatus.OK and result.q is not None, result
     return result.q

@@ -7,6 +7,7 @@ import pybullet
 import pytest
 
 from tamp_cli.geometry import Primitive, WorldSpec
+from tamp_cli.world.acm import gripper_touch, held_touch
 from tamp_cli.world.collision import CollisionChecker, edge_order
 from tamp_cli.world.ik import solve_ik
 from tamp_cli.world.recheck.validate import first_collision
@@ -64,9 +65,10 @@ def test_held_tray_hits_the_bin_wall_while_the_arm_alone_is_free(world: World, c
     assert not checker.is_valid(q)
     assert checker.colliding_pairs(q) == [("tray1", "bin1")]
     assert world.detach() == "tray1"
-    checker.set_ignored({"tray1"})  # the arm alone: the released tray is out of the way
+    tray_pose = world.object_pose("tray1")
+    world.set_object_pose("tray1", (2.0, 2.0, 0.6), tray_pose[1])  # the arm alone: the tray out of the way
     assert checker.is_valid(q)
-    checker.set_ignored(())
+    world.set_object_pose("tray1", *tray_pose)
     # Released, the tray is an obstacle: it sits between the open fingers, and obstacle-obstacle
     # contacts (tray1 inside bin1's wall) are not the robot's business.
     assert checker.is_valid(q)
@@ -80,9 +82,10 @@ def test_allowed_contacts_with_the_object_being_grasped(world: World, checker: C
     assert not checker.is_valid(q_grasp)
     pairs = checker.colliding_pairs(q_grasp)
     assert pairs and all(b == "tray1" and a in {"panda_leftfinger", "panda_rightfinger"} for a, b in pairs)
-    with checker.allow_contacts_with("tray1"):
+    grip = gripper_touch("tray1", "pick(tray1)/grasp", "the fingers close on it")
+    with world.acm.allowing(grip):
         assert checker.is_valid(q_grasp)
-        with checker.allow_contacts_with("tray1"):  # nesting
+        with world.acm.allowing(grip):  # nesting
             assert checker.is_valid(q_grasp)
         assert checker.is_valid(q_grasp)
     assert not checker.is_valid(q_grasp)
@@ -171,7 +174,7 @@ def test_allowed_contacts_cover_the_held_object_but_not_the_arm(world: World, ch
     q_low = q_grasp.copy()
     q_low[1] += 0.03  # push the held tray down into the table
     assert checker.colliding_pairs(q_low) == [("tray1", "table1")]
-    with checker.allow_contacts_with("table1"):  # lifting off the table: the tray may touch it
+    with world.acm.allowing(held_touch("tray1", "table1", "pick(tray1)/lift", "it leaves the table")):
         assert checker.is_valid(q_low)
         assert first_collision(world, q_low) is None
         assert not checker.is_valid(INTO_TABLE_Q)  # but the arm links may not

@@ -10,6 +10,7 @@ import pytest
 
 from tamp_cli.geometry import Primitive, WorldSpec
 from tamp_cli.world import robot
+from tamp_cli.world.acm import Allowance, Scope, gripper_touch
 from tamp_cli.world.bounds import PREFILTER_MARGIN_M, Capsule, body_boxes, held_capsule, link_capsules, rotation
 from tamp_cli.world.collision import DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M, CollisionChecker
 from tamp_cli.world.kinematics import Kinematics
@@ -100,7 +101,7 @@ def test_held_object_and_allowed_contacts(world: World, home: np.ndarray) -> Non
     blocked = first_collision(world, home)
     assert blocked is not None and blocked[0][1] == "sponge"
     assert not checker.is_valid(home)
-    with checker.allow_contacts_with("sponge"):
+    with world.acm.allowing(gripper_touch("sponge", "pick(sponge)/grasp", "the fingers close on it")):
         assert first_collision(world, home) is None
         assert validate_path(world, home[None]).ok
         assert checker.is_valid(home)
@@ -149,19 +150,24 @@ def _compare(world: World, paths: list[np.ndarray]) -> int:
     return n
 
 
-@pytest.mark.parametrize("setting", ["nothing held", "tray held", "allowed and ignored"])
+@pytest.mark.parametrize("setting", ["nothing held", "tray held", "allowed"])
 def test_prefilter_gives_the_reference_verdicts(world: World, checker: CollisionChecker, setting: str) -> None:
     rng = np.random.default_rng(11)
     start = None
+    entries: tuple[Allowance, ...] = ()
     if setting == "tray held":
         start = tray_grasp(world, checker)
         world.attach("tray1", at_q=start)
-    elif setting == "allowed and ignored":
-        world.filters.allow("table1")
-        world.filters.set_ignored({"sponge"})
-    paths = _random_paths(world, rng, 12) + _random_paths(world, rng, 12, start if start is not None else None)
-    paths += [np.stack([world.joints(), INTO_TABLE_Q]), np.stack([ABOVE_TABLE_Q, SELF_COLLISION_Q])]
-    n_states = _compare(world, paths)
+    elif setting == "allowed":
+        everything = frozenset(world.link_index)
+        entries = (
+            gripper_touch("table1", "test", "the gripper may touch the table"),
+            Allowance("sponge", everything, None, Scope.SEGMENT, "test", "every link may touch the sponge"),
+        )
+    with world.acm.allowing(*entries):
+        paths = _random_paths(world, rng, 12) + _random_paths(world, rng, 12, start)
+        paths += [np.stack([world.joints(), INTO_TABLE_Q]), np.stack([ABOVE_TABLE_Q, SELF_COLLISION_Q])]
+        n_states = _compare(world, paths)
     assert n_states > 1500, n_states
 
 

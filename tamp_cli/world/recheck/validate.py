@@ -8,9 +8,10 @@ distance 10 µm: see :data:`~tamp_cli.world.collision.CLOSEST_QUERY_M`), pair by
 * every robot link with geometry (except the fixed base) against every obstacle body;
 * the fixed base ``panda_link0`` against every obstacle, with the base tolerance (its mount);
 * the robot's self-collision pairs (:attr:`World.self_pairs`);
-* the held object against every obstacle and every robot link except the gripper links;
-* minus ignored bodies, and minus the gripper links and the held object against bodies whose contact
-  is currently allowed.
+* the held object against every obstacle and every robot link;
+* minus what the world's allowed-collision matrix (:mod:`tamp_cli.world.acm`) allows now, read from its
+  entries by name: the robot links an entry lets touch a body, the held object where an entry lets it
+  (while held, the gripper links may touch it).
 
 Edges are checked in order, every ``resolution`` (0.005 rad by default: twice as fine as the
 planners' 0.01 rad edge check).
@@ -34,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet
 
-from tamp_cli.world import pb, robot
+from tamp_cli.world import pb
 from tamp_cli.world.collision import CLOSEST_QUERY_M, DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M
 from tamp_cli.world.recheck.prefilter import QueryKey, plan_for
 from tamp_cli.world.world import World
@@ -159,15 +160,13 @@ def _name(names: dict[int, str] | str, link: int) -> str:
 
 
 def _relevant_queries(world: World, tolerance_m: float, base_tolerance_m: float) -> list[_Query]:
+    """The queries of a state check, from first principles and the world's ACM entries (by name)."""
     r = world.robot
-    ignored = set(world.filters.ignored)
-    allowed = set(world.filters.allowed)
+    acm = world.acm
+    entries = acm.entries
     held = world.attached
-    obstacles = [
-        (n, world.body_id(n)) for n in world.body_names if n not in ignored and (held is None or n != held.name)
-    ]
+    obstacles = [(n, world.body_id(n)) for n in world.body_names if held is None or n != held.name]
     links = world.link_names
-    gripper = frozenset(world.link_index[n] for n in robot.GRIPPER_LINK_NAMES)
     queries: list[_Query] = []
     for obj_name, body in obstacles:
         queries.append(
@@ -178,18 +177,25 @@ def _relevant_queries(world: World, tolerance_m: float, base_tolerance_m: float)
                 name_b=obj_name,
                 tolerance=tolerance_m,
                 base_tolerance=base_tolerance_m,
-                skip_links_a=gripper if obj_name in allowed else frozenset(),
+                skip_links_a=acm.robot_links_allowed(obj_name, entries),
             )
         )
     index = world.link_index
     for a, b in world.self_pairs:
         queries.append(_Query(r, r, link_a=index[a], link_b=index[b], name_a=a, name_b=b, tolerance=tolerance_m))
-    if held is not None and held.name not in ignored:
+    if held is not None:
         for obj_name, body in obstacles:
-            if obj_name not in allowed:
+            if not acm.held_allowed(obj_name, entries):
                 queries.append(_Query(held.body, body, name_a=held.name, name_b=obj_name, tolerance=tolerance_m))
         queries.append(
-            _Query(r, held.body, name_a=links, name_b=held.name, tolerance=tolerance_m, skip_links_a=gripper)
+            _Query(
+                r,
+                held.body,
+                name_a=links,
+                name_b=held.name,
+                tolerance=tolerance_m,
+                skip_links_a=acm.robot_links_allowed(held.name, entries),
+            )
         )
     return queries
 
