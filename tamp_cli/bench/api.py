@@ -115,7 +115,7 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
     total = sum(len(e.queries) for e in experiments) * len(planners)
     if hooks.on_start is not None:
         hooks.on_start(total, len(experiments))
-    options = RunOptions(config.seed, config.budget, config.check_simplified, simplify)
+    options = RunOptions(config.seed, config.budget, config.check_simplified, simplify, checker=config.checker)
     flag = StopFlag()
     with stop_on_sigint(flag):
         execution = execute(

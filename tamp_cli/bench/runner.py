@@ -29,6 +29,7 @@ from tamp_cli.bench.benchlog import benchmark_check_count, inject, path_array, r
 from tamp_cli.bench.records import RunRecord
 from tamp_cli.bench.spec import Budget, Experiment, PlannerSpec, run_seed
 from tamp_cli.bench.worlds import TimedValidity, cached_world
+from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = ["SIMPLIFY_MODES", "BenchInterrupted", "ExperimentOutcome", "RunOptions", "run_experiment"]
 
@@ -72,12 +73,14 @@ class RunOptions:
         check_simplified: also re-check simplified paths with the independent validator.
         simplify: ``light`` (OMPL ``PathSimplifier``: reduceVertices, partialShortcutPath, reduceVertices) or
             ``max`` (``simplifyMax``: also B-spline smoothing; about 10x the state checks).
+        checker: the collision checker the planners use (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
     """
 
     seed: int
     budget: Budget
     check_simplified: bool = False
     simplify: str = "light"
+    checker: str = DEFAULT_CHECKER
 
 
 def run_experiment(
@@ -128,7 +131,7 @@ class _Session:
         from tamp_cli.motion.ompl_query import build_setup
 
         ou.setLogLevel(ou.LOG_WARN)
-        self.world, self.checker = cached_world(self.exp.world_spec)
+        self.world, self.checker = cached_world(self.exp.world_spec, self.options.checker)
         self.timed = TimedValidity(self.checker)
         self.ss = build_setup(self.timed)
         self.si = self.ss.getSpaceInformation()

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_cli.geometry import WorldSpec
+from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = [
     "DEFAULT_DISTANCES",
@@ -144,6 +145,7 @@ class BenchConfig:
         out: output folder.
         check_simplified: also re-check simplified paths with the independent validator.
         simplify: ``light`` or ``max`` (see :class:`tamp_cli.bench.runner.RunOptions`).
+        checker: the collision checker the planners use (``--checker``).
     """
 
     suite: Suite = "table"
@@ -162,6 +164,7 @@ class BenchConfig:
     out: Path = Path("bench-out")
     check_simplified: bool = False
     simplify: str = "light"
+    checker: str = DEFAULT_CHECKER
 
 
 def run_seed(seed: int, planner: str, problem: str, trial: int) -> int:

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_cli.geometry import WorldSpec
+from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 if TYPE_CHECKING:
     from tamp_cli.world.collision import CollisionChecker
@@ -25,21 +26,23 @@ __all__ = ["CACHE_SIZE", "TimedValidity", "cached_world", "close_worlds"]
 FloatArray = NDArray[np.float64]
 #: Worlds kept per process.
 CACHE_SIZE = 4
-_CACHE: OrderedDict[WorldSpec, tuple[World, CollisionChecker]] = OrderedDict()
+_CACHE: OrderedDict[tuple[WorldSpec, str], tuple[World, CollisionChecker]] = OrderedDict()
 
 
-def cached_world(spec: WorldSpec) -> tuple[World, CollisionChecker]:
-    """This process's world and collision checker (0.01 rad edges) for ``spec``, built on first use."""
-    from tamp_cli.world.collision import CollisionChecker
+def cached_world(spec: WorldSpec, checker: str = DEFAULT_CHECKER) -> tuple[World, CollisionChecker]:
+    """This process's world and collision checker ``checker`` (0.01 rad edges) for ``spec``, built on first
+    use."""
+    from tamp_cli.world.checkers import make_checker
     from tamp_cli.world.world import World
 
-    hit = _CACHE.get(spec)
+    key = (spec, checker)
+    hit = _CACHE.get(key)
     if hit is not None:
-        _CACHE.move_to_end(spec)
+        _CACHE.move_to_end(key)
         return hit
     world = World(spec)
-    entry = (world, CollisionChecker(world))
-    _CACHE[spec] = entry
+    entry = (world, make_checker(world, checker))
+    _CACHE[key] = entry
     while len(_CACHE) > CACHE_SIZE:
         _, (old, _) = _CACHE.popitem(last=False)
         old.close()

@@ -9,6 +9,7 @@ import typer
 
 from tamp_cli.console import cli_errors, print_json, stderr, stdout
 from tamp_cli.errors import EXIT_INTERRUPTED, InputError
+from tamp_cli.world.checkers import DEFAULT_CHECKER, check_checker_name
 
 if TYPE_CHECKING:
     from tamp_cli.bench import BenchResult
@@ -92,6 +93,9 @@ def bench_command(
         bool, typer.Option("--check-simplified", help="Also re-check simplified paths independently.")
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print summary.json instead of tables.")] = False,
+    checker: Annotated[
+        str, typer.Option("--checker", help="Collision checker of the planners: bound or pybullet.")
+    ] = DEFAULT_CHECKER,
 ) -> None:
     """Benchmark planners: Table I of the source paper (path length, successful paths) and more.
 
@@ -125,6 +129,7 @@ def bench_command(
             out=out or default_out_dir(suite),
             check_simplified=check_simplified,
             simplify=simplify,
+            checker=check_checker_name(checker),
             **config_kwargs,
         )
         result = _run_with_progress(run_bench, config)

@@ -49,6 +49,10 @@ def plan_command(
     ] = 5,
     task_only: Annotated[bool, typer.Option("--task-only", help="Stop after the task plan (no motion).")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON instead of text.")] = False,
+    checker: Annotated[
+        str | None,
+        typer.Option("--checker", help="Collision checker of the planners: bound or pybullet (default pybullet)."),
+    ] = None,
 ) -> None:
     """Plan and run SCENARIO: task plan (Fast Downward), motions (OMPL), physics (PyBullet), verified goals."""
     with cli_errors():
@@ -64,10 +68,12 @@ def plan_command(
         from tamp_cli.errors import UnknownNameError, did_you_mean
         from tamp_cli.run.options import RunOptions
         from tamp_cli.run.pipeline import run_scenario
+        from tamp_cli.world.checkers import check_checker_name
 
         options = RunOptions.resolve(
             loaded, planner=planner, time_limit_s=time_limit, seed=seed, params=parse_params(param),
             max_replans=max_replans, out_dir=out or default_out_dir(loaded.name), record=record,
+            checker=None if checker is None else check_checker_name(checker),
         )  # fmt: skip
         if options.planner not in planner_names():
             raise UnknownNameError(

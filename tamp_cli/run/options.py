@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp_cli.scenario.model import Scenario
+from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 
 @dataclass(frozen=True)
@@ -23,6 +24,7 @@ class RunOptions:
         out_dir: where report.json and the other outputs go.
         record: also write an animation of the execution.
         render: write final.png.
+        checker: the planners' collision checker (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
     """
 
     planner: str
@@ -33,6 +35,7 @@ class RunOptions:
     out_dir: Path | None = None
     record: bool = False
     render: bool = True
+    checker: str = DEFAULT_CHECKER
 
     @classmethod
     def resolve(

@@ -34,7 +34,7 @@ from tamp_cli.run.sync import sync_objects
 from tamp_cli.scenario.model import Fault, ReleaseOffsetFault, Scenario, SlipFault
 from tamp_cli.task.domain import TaskFacts, initial_facts
 from tamp_cli.task.solve import TaskAction, TaskPlan, solve_task
-from tamp_cli.world.collision import CollisionChecker
+from tamp_cli.world.checkers import make_checker
 from tamp_cli.world.world import World
 
 EventHandler = Callable[[str, Any], None]
@@ -99,7 +99,7 @@ class _Runner:
             scenario, options, report, executed, emit,
         )  # fmt: skip
         self.planning, self.execution = planning, execution
-        self.checker = CollisionChecker(planning)
+        self.checker = make_checker(planning, options.checker)
         settings = MotionSettings(
             planner=options.planner, time_limit_s=options.time_limit_s, seed=options.seed, params=options.params
         )

@@ -1,0 +1,221 @@
+"""The bound-first collision checker: PyBullet's verdicts, asked only where proven bounds cannot decide.
+
+:class:`BoundChecker` is a :class:`~tamp_cli.world.collision.CollisionChecker` (same bounds, resolution,
+tolerances, allowed contacts and diagnostics) whose ``is_valid`` and ``check_motion`` first evaluate
+lower bounds of every tested pair's distance (:mod:`.statekernels`, on the model of :mod:`.boundmodel`):
+
+* a state whose bounds exceed :data:`CLEAR_MARGIN_M` for every pair is free: each pair's geometry is
+  farther apart than that, so PyBullet would find no penetration (let alone one deeper than the
+  tolerance). Along an edge, one evaluated state also clears its neighbours up to the distance its
+  bounds leave after the motion bound between them (see :mod:`.statekernels`);
+* every other state is checked by PyBullet exactly as the PyBullet checker checks it
+  (:meth:`CollisionChecker._free`), in the same order (the far end first, then bisection), so the
+  verdict of an edge and the first failing state are the PyBullet checker's.
+
+If the kinematics cannot be reproduced (:class:`~tamp_cli.world.kinematics.Kinematics`), or a link has
+a shape that cannot be bounded, nothing is cleared and every state goes to PyBullet.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pybullet
+
+from tamp_cli.world import pb, statekernels
+from tamp_cli.world.boundmodel import COVER_CELL_M, BoundModel, model_for
+from tamp_cli.world.collision import (
+    CLOSEST_QUERY_M,
+    DEFAULT_BASE_TOLERANCE_M,
+    DEFAULT_RESOLUTION_RAD,
+    DEFAULT_TOLERANCE_M,
+    CollisionChecker,
+    edge_order,
+)
+from tamp_cli.world.world import World
+
+FloatArray = npt.NDArray[np.float64]
+
+#: A state is cleared when every pair's lower bound exceeds this [m]. Any positive value would do (the
+#: tolerance adds 0.1 mm more); 10 µm covers the rounding of the kinematics and of the distance formulas.
+CLEAR_MARGIN_M = 1e-5
+_ZERO_STEP = np.zeros(7)
+_DIST = pb.CONTACT_DISTANCE
+# The compiled kernels, typed loosely (numba's dispatchers declare no argument list).
+_edge_uncleared: Any = statekernels.edge_uncleared
+_state_radius: Any = statekernels.state_radius
+#: How a state the bounds do not clear is decided: ``pairs``, PyBullet's stateless ``getClosestPoints``
+#: on each uncleared pair; ``state``, the PyBullet checker's whole-state contact pass.
+EXACT_MODES = ("pairs", "state")
+
+
+@functools.lru_cache(maxsize=4096)
+def _order_array(n: int) -> npt.NDArray[np.int64]:
+    out = np.asarray(edge_order(n), dtype=np.int64)
+    out.setflags(write=False)
+    return out
+
+
+class BoundChecker(CollisionChecker):
+    """A :class:`CollisionChecker` that asks PyBullet only about states its bounds do not clear.
+
+    Attributes (beyond the PyBullet checker's):
+        n_pybullet_states: states that went to PyBullet.
+        n_bound_evaluations: states at which the bounds were evaluated.
+        cell_m: grid cell of the covering balls [m] (see :mod:`.covers`).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        *,
+        resolution: float = DEFAULT_RESOLUTION_RAD,
+        tolerance_m: float = DEFAULT_TOLERANCE_M,
+        base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+        cell_m: float = COVER_CELL_M,
+        exact: str = "pairs",
+    ) -> None:
+        super().__init__(world, resolution=resolution, tolerance_m=tolerance_m, base_tolerance_m=base_tolerance_m)
+        if exact not in EXACT_MODES:
+            raise ValueError(f"`exact` must be one of {', '.join(EXACT_MODES)}; got {exact!r}")
+        self.cell_m = float(cell_m)
+        self.exact = exact
+        self.n_pybullet_states = 0
+        self.n_bound_evaluations = 0
+        self._flags = np.zeros(64, dtype=np.bool_)
+        self._stack = np.zeros((130, 2), dtype=np.int64)
+        self._out = np.zeros((64, 2), dtype=np.int64)
+
+    def reset_counters(self) -> None:
+        """Zero every counter (the PyBullet checker's and :attr:`n_pybullet_states`, ...)."""
+        super().reset_counters()
+        self.n_pybullet_states = 0
+        self.n_bound_evaluations = 0
+
+    def model(self) -> BoundModel:
+        """The bound model of the world as it is now (rebuilt after any change)."""
+        return model_for(self.world, self.cell_m)
+
+    # ------------------------------------------------------------------------------ the protocol
+    def is_valid(self, q: np.ndarray) -> bool:
+        """True when ``q`` [rad] (7,) is within the inclusive bounds and collision-free."""
+        t0 = time.perf_counter()
+        self.n_state_checks += 1
+        values = q.tolist()
+        ok = self._in_bounds(values) and self._free_bounded(q, values)
+        self.time_in_checks_s += time.perf_counter() - t0
+        return ok
+
+    def check_motion(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        """True when the straight edge ``q_a`` -> ``q_b`` is free (``q_a`` is assumed valid); the verdict of
+        :meth:`CollisionChecker.check_motion`, with PyBullet asked only about states the bounds leave."""
+        t0 = time.perf_counter()
+        try:
+            end = q_b.tolist()
+            if not self._in_bounds(end):
+                self.n_state_checks += 1
+                return False
+            delta = q_b - q_a
+            n = max(1, math.ceil(float(np.linalg.norm(delta)) / self.resolution))
+            w = self.world
+            if self._base_key != (w.env_version, w.filters.version):
+                self._refresh_base()
+            model = self.model()
+            if self._base_hits or not model.ok:
+                return self._fallback(q_a, q_b, n, end)
+            if len(self._flags) <= n:
+                self._flags = np.zeros(2 * n + 2, dtype=np.bool_)
+                self._stack = np.zeros((4 * n + 4, 2), dtype=np.int64)
+                self._out = np.zeros((2 * n + 2, 2), dtype=np.int64)
+            a = np.ascontiguousarray(q_a, dtype=np.float64)
+            b = np.ascontiguousarray(q_b, dtype=np.float64)
+            count, evaluations = _edge_uncleared(
+                a, b, n, _order_array(n), CLEAR_MARGIN_M, *model.args, *model.scratch,
+                self._flags, self._stack, self._out,
+            )  # fmt: skip
+            self.n_bound_evaluations += int(evaluations)
+            if count:
+                for k, pos in self._out[: int(count)].tolist():
+                    state = q_b if k == n else q_a + (k / n) * delta
+                    if not self._exact(state, end if k == n else state.tolist(), model):
+                        self.n_state_checks += pos + 1
+                        return False
+            self.n_state_checks += n
+            return True
+        finally:
+            self.time_in_checks_s += time.perf_counter() - t0
+
+    # ------------------------------------------------------------------------------- internals
+    def _free_bounded(self, q: np.ndarray, values: list[float]) -> bool:
+        """Collision-free at ``q``: cleared by the bounds, or else by PyBullet."""
+        w = self.world
+        if self._base_key != (w.env_version, w.filters.version):
+            self._refresh_base()
+        if self._base_hits:
+            return False
+        model = self.model()
+        if not model.ok:
+            self.n_pybullet_states += 1
+            return self._free(values)
+        self.n_bound_evaluations += 1
+        if self.exact == "pairs":
+            return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model)
+        a = np.ascontiguousarray(q, dtype=np.float64)
+        if _state_radius(a, _ZERO_STEP, 0, 0, False, CLEAR_MARGIN_M, *model.args, *model.scratch) >= 0:
+            return True
+        self.n_pybullet_states += 1
+        return self._free(values)
+
+    def _exact(self, q: np.ndarray, values: list[float], model: BoundModel) -> bool:
+        """PyBullet's verdict on a state the bounds did not clear."""
+        if self.exact == "pairs":
+            return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model)
+        self.n_pybullet_states += 1
+        return self._free(values)
+
+    def _pairs_free(self, q: np.ndarray, values: list[float], model: BoundModel) -> bool:
+        """Free at ``q`` unless ``getClosestPoints`` finds a penetration deeper than the tolerance in a pair
+        whose bound is not clear (the other pairs cannot penetrate). Pairs are scanned in test order and
+        measured as soon as one is found, so a colliding state usually costs one query."""
+        scratch = model.scratch
+        t = -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, CLEAR_MARGIN_M, *model.args, *scratch)
+        if t < 0:
+            return True
+        self.n_pybullet_states += 1
+        w = self.world
+        w.set_joints(values)
+        c, limit, keys = w.client, -self.tolerance_m, model.test_keys
+        while t >= 0:
+            body_a, link_a, body_b, link_b = keys[t]
+            points = pybullet.getClosestPoints(
+                body_a, body_b, CLOSEST_QUERY_M, linkIndexA=link_a, linkIndexB=link_b, physicsClientId=c
+            )
+            for p in points:
+                if p[_DIST] < limit:
+                    return False
+            t = -1 - _state_radius(q, _ZERO_STEP, 0, t + 1, True, CLEAR_MARGIN_M, *model.args, *scratch)
+        return True
+
+    def _fallback(self, q_a: np.ndarray, q_b: np.ndarray, n: int, end: list[float]) -> bool:
+        """The PyBullet checker's edge check (no bounds)."""
+        if self._base_hits:
+            self.n_state_checks += 1
+            return False
+        delta = q_b - q_a
+        if n == 1:
+            self.n_state_checks += 1
+            self.n_pybullet_states += 1
+            return self._free(end)
+        states = (q_a + np.outer(np.arange(n + 1) / n, delta)).tolist()
+        states[n] = end
+        for i in edge_order(n):
+            self.n_state_checks += 1
+            self.n_pybullet_states += 1
+            if not self._free(states[i]):
+                return False
+        return True

@@ -1,0 +1,362 @@
+"""Compiled lower bounds of a whole state, and the covering of an edge's states by them.
+
+The model arrays (built by :mod:`.boundmodel`; pieces as in :mod:`.kernels`):
+
+* ``part_i`` (P, 5) int: frame, first ball, end ball, first piece, end piece of each moving *part* (a
+  robot link with geometry, or a link of the held object);
+* ``part_f`` (P, 4): the part's bounding ball, centre in its frame and radius [m];
+* ``part_r`` (P, 7): motion radii [m]: for each arm joint that moves the part, a bound on the distance of
+  any of its points from that joint's axis at any configuration; 0 for joints that do not move it;
+* ``ball`` (B, 4): covering balls (:mod:`.covers`), centre in the part's frame and radius [m];
+* ``unit_i`` (U, 2) int / ``unit_f`` (U, 6): first and end piece, and world AABB, of each obstacle unit
+  (one link of one obstacle body);
+* ``tests`` (T, 3) int: (0, part, unit) for a part against an obstacle unit, (1, part, part) for a pair of
+  parts.
+
+Bounds are refined level by level (:mod:`.kernels`): bounding ball, covering balls, GJK on the hulls.
+
+A test's *motion per step* ``mu`` [m] bounds how much its two sides can approach each other when the arm
+moves by ``dstep`` [rad] per joint: ``sum_j dstep_j R_j`` over the joints that move one side and not the
+other (each point turns about each axis by at most that angle times its distance from it). A lower bound
+``lb`` at a state then holds, less ``k mu``, at every state ``k`` steps away along a straight edge: the
+state and ``floor((lb - margin) / mu)`` neighbours on each side are free.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from tamp_cli.world.kernels import (
+    KIND_HULL,
+    KIND_POINT,
+    KIND_SEGMENT,
+    forward,
+    frame_pose,
+    point_aabb,
+    point_piece,
+    separation,
+)
+
+#: A covering-ball bound good for fewer than this many steps is refined by GJK.
+GJK_BELOW_STEPS = 6
+
+
+@njit(cache=True)
+def _growth(piece_i, piece_f, c):
+    kind = piece_i[c, 0]
+    if kind in (KIND_POINT, KIND_SEGMENT, KIND_HULL):
+        return piece_f[c, 3]
+    return 0.0
+
+
+@njit(cache=True)
+def _start(piece_i, pose, verts, c):
+    """A point of piece ``c``'s core in the world (its first vertex, or its centre)."""
+    v0 = piece_i[c, 2]
+    if piece_i[c, 0] == KIND_HULL and piece_i[c, 3] > v0:
+        x, y, z = verts[v0, 0], verts[v0, 1], verts[v0, 2]
+        return (
+            pose[c, 0] * x + pose[c, 1] * y + pose[c, 2] * z + pose[c, 9],
+            pose[c, 3] * x + pose[c, 4] * y + pose[c, 5] * z + pose[c, 10],
+            pose[c, 6] * x + pose[c, 7] * y + pose[c, 8] * z + pose[c, 11],
+        )
+    return pose[c, 9], pose[c, 10], pose[c, 11]
+
+
+@njit(cache=True)
+def _gjk(ca, cb, piece_i, piece_f, pose, verts, enough, hopeless, w, g):
+    """Lower bound [m] of the distance between pieces ``ca`` and ``cb``, growths subtracted."""
+    grow = _growth(piece_i, piece_f, ca) + _growth(piece_i, piece_f, cb)
+    ax, ay, az = _start(piece_i, pose, verts, ca)
+    bx, by, bz = _start(piece_i, pose, verts, cb)
+    core = separation(
+        ca, cb, piece_i, piece_f, pose, verts, ax - bx, ay - by, az - bz, enough + grow, hopeless + grow, w, g
+    )
+    return core - grow
+
+
+@njit(cache=True)
+def _obstacle_bound(
+    p, u, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, unit_i, unit_f, w, g
+):
+    """Lower bound [m] of part ``p`` against obstacle unit ``u``, refined until it reaches ``need``."""
+    lb = point_aabb(bc[p, 0], bc[p, 1], bc[p, 2], unit_f, u) - part_f[p, 3]
+    if lb >= need:
+        return lb
+    best = 1e300
+    for c in range(unit_i[u, 0], unit_i[u, 1]):
+        grow = _growth(piece_i, piece_f, c)
+        kind = piece_i[c, 0]
+        d1 = 1e300
+        for b in range(part_i[p, 1], part_i[p, 2]):
+            d = point_piece(wc[b, 0], wc[b, 1], wc[b, 2], kind, pose, piece_f, c) - grow - ball[b, 3]
+            if d < d1:
+                d1 = d
+        if d1 < need_gjk:
+            # The part's hulls: the bound is the smallest of theirs (each at least its GJK bound).
+            d2 = 1e300
+            for h in range(part_i[p, 3], part_i[p, 4]):
+                d = _gjk(h, c, piece_i, piece_f, pose, verts, need, max(d1, margin), w, g)
+                if d < d2:
+                    d2 = d
+            d1 = max(d1, d2)
+        if d1 < best:
+            best = d1
+        if best <= margin:
+            break  # the state is not cleared, whatever the other pieces give
+    return max(lb, best)
+
+
+@njit(cache=True)
+def _pair_bound(pa, pb, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g):
+    """Lower bound [m] of part ``pa`` against part ``pb``, refined until it reaches ``need``."""
+    dx, dy, dz = bc[pa, 0] - bc[pb, 0], bc[pa, 1] - bc[pb, 1], bc[pa, 2] - bc[pb, 2]
+    lb = math.sqrt(dx * dx + dy * dy + dz * dz) - part_f[pa, 3] - part_f[pb, 3]
+    if lb >= need:
+        return lb
+    d1 = 1e300
+    for i in range(part_i[pa, 1], part_i[pa, 2]):
+        for j in range(part_i[pb, 1], part_i[pb, 2]):
+            ex, ey, ez = wc[i, 0] - wc[j, 0], wc[i, 1] - wc[j, 1], wc[i, 2] - wc[j, 2]
+            d = math.sqrt(ex * ex + ey * ey + ez * ez) - ball[i, 3] - ball[j, 3]
+            if d < d1:
+                d1 = d
+    lb = max(lb, d1)
+    if lb >= need_gjk:
+        return lb
+    best = 1e300
+    for ha in range(part_i[pa, 3], part_i[pa, 4]):
+        for hb in range(part_i[pb, 3], part_i[pb, 4]):
+            d = _gjk(ha, hb, piece_i, piece_f, pose, verts, need, max(lb, margin), w, g)
+            if d < best:
+                best = d
+    return max(lb, best)
+
+
+@njit(cache=True)
+def _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc):
+    """The frames at ``q``, and the world poses of the parts' bounding balls, covering balls and pieces."""
+    forward(q, base, steps_i, steps_c, rot, org)
+    for p in range(part_i.shape[0]):
+        f = part_i[p, 0]
+        for a in range(3):
+            bc[p, a] = (
+                rot[f, a, 0] * part_f[p, 0] + rot[f, a, 1] * part_f[p, 1] + rot[f, a, 2] * part_f[p, 2] + org[f, a]
+            )
+        for b in range(part_i[p, 1], part_i[p, 2]):
+            for a in range(3):
+                wc[b, a] = rot[f, a, 0] * ball[b, 0] + rot[f, a, 1] * ball[b, 1] + rot[f, a, 2] * ball[b, 2] + org[f, a]
+        for c in range(part_i[p, 3], part_i[p, 4]):
+            frame_pose(rot, org, f, pose, c)
+
+
+@njit(cache=True)
+def state_radius(
+    q,
+    dstep,
+    want,
+    start,
+    posed,
+    margin,
+    base,
+    steps_i,
+    steps_c,
+    part_i,
+    part_f,
+    part_r,
+    ball,
+    piece_i,
+    piece_f,
+    verts,
+    unit_i,
+    unit_f,
+    tests,
+    rot,
+    org,
+    pose,
+    wc,
+    bc,
+    mu_p,
+    w,
+    g,
+):
+    """How many steps of ``dstep`` [rad] (per joint) around ``q`` are proven free, at most ``want``, from the
+    tests ``start`` on; ``-(t + 1)`` when ``q`` itself is not, test ``t`` being the first whose bound is at
+    most ``margin``. ``rot`` .. ``g`` are scratch (``pose`` holds the fixed pieces' poses); with ``posed``
+    they already hold ``q``'s frames (a previous call at the same state)."""
+    if not posed:
+        _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
+    n_parts = part_i.shape[0]
+    for p in range(n_parts):
+        m = 0.0
+        for j in range(7):
+            m += dstep[j] * part_r[p, j]
+        mu_p[p] = m
+    radius = want
+    for t in range(start, tests.shape[0]):
+        kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
+        if kind == 0:
+            mu = mu_p[a]
+        else:
+            mu = 0.0
+            for j in range(7):
+                if part_r[b, j] == 0.0:
+                    mu += dstep[j] * part_r[a, j]
+                elif part_r[a, j] == 0.0:
+                    mu += dstep[j] * part_r[b, j]
+        need = margin + mu * radius
+        # Level 0, inline: the bounding balls (against the obstacle's AABB).
+        if kind == 0:
+            gx = max(unit_f[b, 0] - bc[a, 0], bc[a, 0] - unit_f[b, 3], 0.0)
+            gy = max(unit_f[b, 1] - bc[a, 1], bc[a, 1] - unit_f[b, 4], 0.0)
+            gz = max(unit_f[b, 2] - bc[a, 2], bc[a, 2] - unit_f[b, 5], 0.0)
+            lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3]
+        else:
+            gx, gy, gz = bc[a, 0] - bc[b, 0], bc[a, 1] - bc[b, 1], bc[a, 2] - bc[b, 2]
+            lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3] - part_f[b, 3]
+        if lb >= need:
+            continue
+        need_gjk = margin + mu * min(radius, GJK_BELOW_STEPS)
+        if kind == 0:
+            lb = _obstacle_bound(
+                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
+                unit_i, unit_f, w, g,
+            )  # fmt: skip
+        else:
+            lb = _pair_bound(
+                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g
+            )
+        if not lb > margin:
+            return -(t + 1)
+        if mu > 0.0 and lb < need:
+            steps = math.floor((lb - margin) / mu)
+            if steps < radius:
+                radius = steps
+    return radius
+
+
+@njit(cache=True)
+def edge_uncleared(
+    qa,
+    qb,
+    n,
+    order,
+    margin,
+    base,
+    steps_i,
+    steps_c,
+    part_i,
+    part_f,
+    part_r,
+    ball,
+    piece_i,
+    piece_f,
+    verts,
+    unit_i,
+    unit_f,
+    tests,
+    rot,
+    org,
+    pose,
+    wc,
+    bc,
+    mu_p,
+    w,
+    g,
+    flags,
+    stack,
+    out,
+):
+    """The states ``k`` (1..n) of the edge ``qa -> qb`` cut into ``n`` steps that the bounds do not clear.
+
+    State ``k`` is ``qa + (k / n) (qb - qa)``, state ``n`` is ``qb``. Writes them to ``out[:, 0]`` in
+    ``order``, with their position in ``order`` in ``out[:, 1]``; returns (how many, number of states at
+    which bounds were evaluated). ``flags`` (>= n + 1), ``stack`` (>= 2 n + 2, 2) and the rest are scratch.
+    """
+    dof = qa.shape[0]
+    dstep = np.empty(dof)
+    q = np.empty(dof)
+    for i in range(dof):
+        dstep[i] = abs(qb[i] - qa[i]) / n
+    for k in range(n + 1):
+        flags[k] = False
+    stack[0, 0], stack[0, 1] = 1, n
+    top = 1
+    evaluations = 0
+    while top > 0:
+        top -= 1
+        lo, hi = stack[top, 0], stack[top, 1]
+        m = (lo + hi) // 2
+        if m == n:
+            for i in range(dof):
+                q[i] = qb[i]
+        else:
+            f = m / n
+            for i in range(dof):
+                q[i] = qa[i] + f * (qb[i] - qa[i])
+        r = state_radius(
+            q, dstep, max(m - lo, hi - m), 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball,
+            piece_i, piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g,
+        )  # fmt: skip
+        evaluations += 1
+        if r < 0:
+            flags[m] = True
+            r = 0
+        if m - r - 1 >= lo:
+            stack[top, 0], stack[top, 1] = lo, m - r - 1
+            top += 1
+        if m + r + 1 <= hi:
+            stack[top, 0], stack[top, 1] = m + r + 1, hi
+            top += 1
+    count = 0
+    for pos in range(order.shape[0]):
+        k = order[pos]
+        if flags[k]:
+            out[count, 0] = k
+            out[count, 1] = pos
+            count += 1
+    return count, evaluations
+
+
+@njit(cache=True)
+def pair_bounds(
+    q,
+    base,
+    steps_i,
+    steps_c,
+    part_i,
+    part_f,
+    part_r,
+    ball,
+    piece_i,
+    piece_f,
+    verts,
+    unit_i,
+    unit_f,
+    tests,
+    rot,
+    org,
+    pose,
+    wc,
+    bc,
+    mu_p,
+    w,
+    g,
+    out,
+):
+    """Every test's lower bound [m] at ``q``, refined as far as the levels go (diagnostics and tests)."""
+    _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
+    for t in range(tests.shape[0]):
+        kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
+        if kind == 0:
+            out[t] = _obstacle_bound(
+                a, b, 1e300, 1e300, -1e300, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
+                unit_i, unit_f, w, g,
+            )  # fmt: skip
+        else:
+            out[t] = _pair_bound(
+                a, b, 1e300, 1e300, -1e300, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g
+            )
