@@ -123,7 +123,7 @@ class BoundChecker(CollisionChecker):
             delta = q_b - q_a
             n = max(1, math.ceil(float(np.linalg.norm(delta)) / self.resolution))
             w = self.world
-            if self._base_key != (w.env_version, w.filters.version):
+            if self._base_key != (w.env_version, w.acm.version):
                 self._refresh_base()
             model = self.model()
             if self._base_hits or not model.ok:
@@ -154,7 +154,7 @@ class BoundChecker(CollisionChecker):
     def _free_bounded(self, q: np.ndarray, values: list[float]) -> bool:
         """Collision-free at ``q``: cleared by the bounds, or else by PyBullet."""
         w = self.world
-        if self._base_key != (w.env_version, w.filters.version):
+        if self._base_key != (w.env_version, w.acm.version):
             self._refresh_base()
         if self._base_hits:
             return False

@@ -1,14 +1,15 @@
 """The arrays the bound-first checker's kernels read: kinematics, moving parts, obstacles and the tests.
 
 A :class:`BoundModel` is built from a :class:`~tamp_cli.world.world.World` at one moment: the held object,
-the finger opening, the obstacles' poses and the collision filters are frozen into it, and
-:func:`model_for` rebuilds it when any of them changes (``World.env_version``, ``filters.version``, the
-finger opening). The arrays are described in :mod:`.statekernels`.
+the finger opening, the obstacles' poses and the allowed-collision matrix are frozen into it, and
+:func:`model_for` rebuilds it when any of them changes (``World.env_version``, ``acm.version``, the finger
+opening). The arrays are described in :mod:`.statekernels`.
 
 Which pairs are tested is decided exactly as for the PyBullet checker (:mod:`.collision`): a robot link
 or the held object against each link of each obstacle, the robot's self-collision pairs, and the held
-object against the robot's links, minus every pair in ``filters.skip`` and every ignored body. The fixed
-base against obstacles is not tested here: it never moves, and the checker handles it once per change.
+object against the robot's links, minus every pair the world's allowed-collision matrix exempts
+(:meth:`~tamp_cli.world.acm.AllowedCollisionMatrix.exempt_pairs`). The fixed base against obstacles is
+not tested here: it never moves, and the checker handles it once per change.
 """
 
 from __future__ import annotations
@@ -179,7 +180,7 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
     """The bound model of ``world`` as it is now (the arm is moved during calibration, then restored)."""
     r = world.robot
     held = world.attached
-    skip, ignored = world.filters.skip, world.filters.ignored_bodies
+    skip = world.acm.exempt_pairs()
     parts: list[tuple[str, int, int, int, Balls, list[Hull]]] = []  # name, body, link, frame, balls, hulls
     bounded = True
     for link in world.geometric_links:
@@ -191,7 +192,7 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
         pose = inertial_in_link(world, r, link)
         hulls = [Hull(transform(pose[0], pose[1], h.points), h.grow) for h in hulls]
         parts.append((world.link_names[link], r, link, link + 1, balls, hulls))
-    if held is not None and held.body not in ignored:
+    if held is not None:
         for link, balls_h in held_balls(world, cell_m):
             if balls_h is None:
                 bounded = False
@@ -225,8 +226,6 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
     units: list[tuple[int, int]] = []
     unit_i, unit_f = [], []
     for body in world.environment_bodies():
-        if body in ignored:
-            continue
         for link in range(pb.BASE_LINK, pybullet.getNumJoints(body, physicsClientId=world.client)):
             c0 = len(pieces.ints)
             box = _obstacle_unit(world, body, link, pieces)
@@ -323,8 +322,8 @@ _MODELS: weakref.WeakKeyDictionary[World, tuple[tuple[object, ...], BoundModel]]
 
 
 def model_key(world: World) -> tuple[object, ...]:
-    """What a model is built from: obstacle poses and attachments, filters, finger opening."""
-    return (world.env_version, world.filters.version, world.finger_opening_m, world.attached)
+    """What a model is built from: obstacle poses and attachments, the ACM, the finger opening."""
+    return (world.env_version, world.acm.version, world.finger_opening_m, world.attached)
 
 
 def model_for(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:

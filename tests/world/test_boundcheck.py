@@ -11,6 +11,7 @@ import pytest
 
 from tamp_cli.geometry import Primitive, WorldSpec
 from tamp_cli.world import pb
+from tamp_cli.world.acm import gripper_touch, held_touch
 from tamp_cli.world.boundcheck import BoundChecker
 from tamp_cli.world.boundmodel import model_for
 from tamp_cli.world.collision import CollisionChecker
@@ -153,10 +154,10 @@ def test_verdicts_with_a_held_object_and_allowed_contacts(world: World, checker:
     q = tray_grasp(world, checker)
     world.attach("tray1", at_q=q)
     _agree(world, rng, 300, 60)
-    with checker.allow_contacts_with("table1"):
+    with world.acm.allowing(held_touch("tray1", "table1", "lift", "it leaves the table")):
         _agree(world, rng, 200, 40)
-    world.filters.set_ignored({"bin1"})
-    _agree(world, rng, 200, 40)
+    with world.acm.allowing(gripper_touch("bin1", "release", "the fingers reach into it")):
+        _agree(world, rng, 200, 40)
 
 
 def test_the_model_follows_the_world(shelf: World) -> None:
