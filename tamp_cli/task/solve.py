@@ -1,18 +1,24 @@
-"""Solve a task problem with Fast Downward through Unified Planning, and write it as PDDL."""
+"""Solve a task problem with Fast Downward (PDDL written by Unified Planning), and write it as PDDL."""
 
 from __future__ import annotations
 
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tamp_cli.atomic import write_text
-from tamp_cli.errors import NoPlanError
+from tamp_cli.errors import NoPlanError, OutputError
 from tamp_cli.scenario.model import Scenario
 from tamp_cli.task.domain import TaskFacts, TaskModel, build_problem
+from tamp_cli.task.fast_downward import Outcome, run_fast_downward
 
-#: Fast Downward through up-fast-downward; its default configuration is LAMA-first (satisficing).
-PLANNER_NAME = "fast-downward"
+if TYPE_CHECKING:
+    from unified_planning.io import PDDLWriter
+
+#: The task planner's name in plans and reports: the Fast Downward build of ``up-fast-downward``.
+PLANNER_NAME = "Fast Downward"
 
 
 @dataclass(frozen=True)
@@ -50,28 +56,39 @@ def solve_task(scenario: Scenario, facts: TaskFacts | None = None) -> TaskPlan:
     return solve_model(build_problem(scenario, facts))
 
 
-def solve_model(model: TaskModel) -> TaskPlan:
-    """Solve an already built :class:`TaskModel`."""
-    from unified_planning.engines import PlanGenerationResultStatus as Status
-    from unified_planning.shortcuts import OneshotPlanner, get_environment
+def solve_model(model: TaskModel, *, time_limit_s: float | None = None) -> TaskPlan:
+    """Solve an already built :class:`TaskModel` with Fast Downward in a private temporary folder.
 
-    get_environment().credits_stream = None
+    Raises:
+        NoPlanError: Fast Downward proves or reports that no plan exists, or runs out of time or memory.
+        OutputError: no temporary folder can be created for it.
+    """
+    from unified_planning.io import PDDLWriter
+
     start = time.perf_counter()
-    with OneshotPlanner(name=PLANNER_NAME) as planner:
-        result = planner.solve(model.problem)
+    writer = PDDLWriter(model.problem)
+    try:
+        run = run_fast_downward(writer.get_domain(), writer.get_problem(), time_limit_s=time_limit_s)
+    except OSError as exc:
+        raise OutputError(
+            f"{tempfile.gettempdir()}: cannot run Fast Downward in a temporary folder there "
+            f"({exc.strerror or exc}); set TMPDIR to a writable folder"
+        ) from exc
     elapsed = time.perf_counter() - start
-    solved = (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY)
-    if result.status not in solved or result.plan is None:
-        reason = result.status.name.lower().replace("_", " ")
+    if run.outcome is not Outcome.SOLVED or run.steps is None:
         blocked = ", ".join(f"{above} must leave {below} first" for below, above in sorted(model.facts.blocked))
         raise NoPlanError(
-            f"task {model.problem.name!r}: Fast Downward found no plan ({reason}); "
+            f"task {model.problem.name!r}: Fast Downward found no plan ({run.outcome.value}); "
             f"check the goals and the `after:` constraints" + (f" against the geometry ({blocked})" if blocked else "")
         )
-    actions = tuple(
-        TaskAction(ai.action.name, tuple(str(p) for p in ai.actual_parameters)) for ai in result.plan.actions
-    )
-    return TaskPlan(actions=actions, planner=result.engine_name, time_s=elapsed)
+    actions = tuple(_task_action(writer, step) for step in run.steps)
+    return TaskPlan(actions=actions, planner=PLANNER_NAME, time_s=elapsed)
+
+
+def _task_action(writer: PDDLWriter, step: tuple[str, ...]) -> TaskAction:
+    """A plan line's PDDL names -> the problem's own action and object names (the writer may rename)."""
+    action, *args = step
+    return TaskAction(writer.get_item_named(action).name, tuple(writer.get_item_named(a).name for a in args))
 
 
 def write_pddl(model: TaskModel, out_dir: Path) -> tuple[Path, Path]:
