@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from tamp_cli.errors import DependencyCycleError, ScenarioError, UnknownNameError, did_you_mean
 from tamp_cli.scenario.model import Pose, Scenario, shape_size
+from tamp_cli.scenario.reserved import ENCODING_NAMES, reserved_reason
 
 Locator = Callable[[Sequence[int | str]], str]
 
@@ -81,6 +82,12 @@ def _check_unique_names(scenario: Scenario, locate: Locator) -> None:
     entries += [(scenario.tools.sponge.name, ["tools", "sponge", "name"])]
     entries += [(scenario.tools.gripper, ["tools", "gripper"])]
     for name, loc in entries:
+        reason = reserved_reason(name)
+        if reason is not None:
+            raise ScenarioError(
+                f"{locate(loc)}: the name {name!r} is taken by {reason}; choose another name "
+                f"(reserved: {', '.join(sorted(ENCODING_NAMES))})"
+            )
         if name in seen:
             raise ScenarioError(f"{locate(loc)}: name {name!r} is already used at {_path(seen[name])}")
         seen[name] = loc
