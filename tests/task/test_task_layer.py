@@ -21,9 +21,13 @@ def test_paper_scene_gives_the_papers_ten_steps_in_order() -> None:
     assert plan.planner == "Fast Downward"
 
 
-def test_pddl_round_trip_reads_back_and_plans_the_same(tmp_path: Path) -> None:
+def test_pddl_round_trip_reads_back_and_plans_the_same(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from unified_planning.io import PDDLReader
-    from unified_planning.shortcuts import OneshotPlanner
+    from unified_planning.shortcuts import OneshotPlanner, get_environment
+
+    # UP's own engine, an independent path: it prints credits and runs Fast Downward in the current folder.
+    monkeypatch.setattr(get_environment(), "credits_stream", None)
+    monkeypatch.chdir(tmp_path)
 
     model = build_problem(load_scenario(PAPER_SCENARIO))
     domain, problem = write_pddl(model, tmp_path)
