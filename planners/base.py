@@ -22,7 +22,7 @@ import logging
 import math
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
 import numpy as np
@@ -35,15 +35,65 @@ from planners.errors import PlannerSettingsError, UnsupportedProblemError
 from planners.settings import PlannerSettings
 from planners.tree import Tree, path_length
 
-__all__ = ["NumpyPlanner", "Outcome", "Query", "SolveStats", "closest_branch"]
+__all__ = ["Counters", "NumpyPlanner", "Outcome", "Query", "SolveStats", "closest_branch"]
 
 FloatArray = NDArray[np.float64]
 _log = logging.getLogger(__name__)
 
 
 @dataclass
+class Counters:
+    """How often each mechanism acted during one ``solve()``; 0 where a planner lacks the mechanism.
+
+    Every field is a count of events. The names are the column names ``tamp bench`` writes.
+    """
+
+    #: EXTEND steps toward a target (every planner), and how many of them added no node.
+    extends: int = 0
+    extends_trapped: int = 0
+    #: CONNECT attempts of the other tree (RRT-Connect planners) and the nodes they added.
+    connects: int = 0
+    connect_nodes: int = 0
+    #: Targets drawn uniformly from the joint box.
+    uniform_samples: int = 0
+    #: RRT*: targets that were a goal state (goal bias).
+    goal_samples: int = 0
+    #: PSBi-RRT: targets that were the other tree's newest node (dual-target bias) ...
+    biased_targets: int = 0
+    #: ... of which the CONNECT of the previous iteration had just failed to reach that very node.
+    biased_repeats: int = 0
+    #: PSBi-RRT: targets drawn from the start-goal prolate hyperspheroid (restricted elliptical sampling).
+    elliptical_samples: int = 0
+    #: PSBi-RRT: colliding EXTEND steps that node correction shortened into a kept node.
+    corrections: int = 0
+    #: PSBi-RRT: waypoints the θ-cut removed from the joined path.
+    waypoints_cut: int = 0
+    #: Star planners: new nodes whose cheapest collision-free parent was not their nearest node.
+    parent_changes: int = 0
+    #: Star planners: existing nodes re-parented through a new node (rewiring).
+    rewires: int = 0
+    #: Bi-RRT*: samples drawn from the informed set once a solution existed ...
+    informed_samples: int = 0
+    #: ... and candidate samples the informed sampler drew and rejected (outside the box or the set).
+    informed_rejections: int = 0
+    #: Bi-RRT*: connection edges between the trees that were stored (each beat the best cost then).
+    connections: int = 0
+    #: Times the best cost fell after the first solution (anytime planners).
+    cost_improvements: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        """``{name: count}`` in declaration order."""
+        return {f.name: int(getattr(self, f.name)) for f in fields(self)}
+
+
+@dataclass
 class SolveStats:
-    """Statistics of the last ``solve()`` call. Times are wall-clock seconds from the start of ``solve``."""
+    """Statistics of the last ``solve()`` call. Times are wall-clock seconds from the start of ``solve``.
+
+    ``unsmoothed_cost`` is the length [rad] of the path before the planner's own post-processing (PSBi-RRT's
+    θ-cut); for planners without post-processing it equals the returned path's length. ``counters`` says
+    how often each mechanism acted.
+    """
 
     status: str
     iterations: int
@@ -55,6 +105,8 @@ class SolveStats:
     best_cost_history: list[tuple[float, float]] = field(default_factory=list)
     tree_sizes: tuple[int, ...] = ()
     n_waypoints: int = 0
+    unsmoothed_cost: float | None = None
+    counters: Counters = field(default_factory=Counters)
 
     @property
     def time_outside_checks_fraction(self) -> float:
@@ -146,6 +198,9 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         self._t0 = 0.0
         self._history: list[tuple[float, float]] = []
         self._first_solution_t: float | None = None
+        self.counters = Counters()
+        #: The joined path before post-processing (PSBi-RRT's θ-cut), of the last solve; None otherwise.
+        self.unsmoothed_path: FloatArray | None = None
 
     # ----------------------------------------------------------------- OMPL life cycle
     def setup(self) -> None:
@@ -214,6 +269,8 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         if self._first_solution_t is None:
             self._first_solution_t = now
         if not self._history or cost < self._history[-1][1]:
+            if self._history:
+                self.counters.cost_improvements += 1
             self._history.append((now, cost))
 
     def _budget(self) -> int:
@@ -258,6 +315,8 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         self._history = []
         self._first_solution_t = None
         self._iterations = 0
+        self.counters = Counters()
+        self.unsmoothed_path = None
         n0, t_check0 = checker.n_state_checks, checker.time_in_checks_s
         if not starts:
             _log.error("%s: no valid start state", self.NAME)
@@ -290,6 +349,7 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         best = self._history[-1][1] if self._history else None
         if best is None and path is not None and status == ob.PlannerStatus.EXACT_SOLUTION:
             best = path_length(path)
+        unsmoothed = self.unsmoothed_path if self.unsmoothed_path is not None else path
         result = ob.PlannerStatus(status)
         self._stats = SolveStats(
             status=str(result.asString()),
@@ -302,6 +362,8 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
             best_cost_history=list(self._history),
             tree_sizes=tuple(len(t) for t in self.trees),
             n_waypoints=0 if path is None else len(path),
+            unsmoothed_cost=None if unsmoothed is None else path_length(unsmoothed),
+            counters=self.counters,
         )
         _log.debug(
             "%s: %s after %d iterations, %d checks, %.3f s",

@@ -3,7 +3,7 @@ followed by a greedy CONNECT of the other tree toward the new node.
 
 Reference: J. J. Kuffner and S. M. LaValle, "RRT-Connect: An Efficient Approach to Single-Query Path
 Planning", IEEE International Conference on Robotics and Automation (ICRA), 2000, pp. 995-1001,
-doi:10.1109/ROBOT.2000.844730. Behaviour follows OMPL's ``RRTConnect`` (algorithms.md §2): no goal bias,
+doi:10.1109/ROBOT.2000.844730. Behaviour follows OMPL's ``RRTConnect`` (``RRTConnect.cpp``): no goal bias,
 trees swap every iteration, edges at most ``range`` long, the search stops at the first connection.
 """
 
@@ -64,6 +64,9 @@ class BiRRT(NumpyPlanner):
     def __init__(self, si: Any, settings: PlannerSettings | None = None, checker: MotionChecker | None = None) -> None:
         super().__init__(si, settings, checker)
         self._alternate = True
+        #: After a CONNECT that failed: (index of the tree that tried to connect, index of the node of the
+        #: other tree it aimed at); None after an iteration without a failed CONNECT.
+        self.failed_connect: tuple[int, int] | None = None
 
     # ----------------------------------------------------------------- hooks
     def _prepare(self, query: Query) -> None:
@@ -73,6 +76,7 @@ class BiRRT(NumpyPlanner):
 
     def _target(self, grow: int) -> FloatArray:
         """The configuration tree ``grow`` (0 = start, 1 = goal) extends toward this iteration."""
+        self.counters.uniform_samples += 1
         return self._uniform.sample()
 
     def _advance(self, q_near: FloatArray, q_new: FloatArray, extending: bool) -> FloatArray | None:
@@ -111,18 +115,51 @@ class BiRRT(NumpyPlanner):
         return (GrowState.REACHED if reached else GrowState.ADVANCED), i_new
 
     def _extend(self, tree: Tree, target: FloatArray) -> tuple[GrowState, int]:
-        return self._step(tree, tree.nearest(target), target, True)
+        self.counters.extends += 1
+        state, i = self._step(tree, tree.nearest(target), target, True)
+        if state is GrowState.TRAPPED:
+            self.counters.extends_trapped += 1
+        return state, i
 
     def _connect(self, tree: Tree, target: FloatArray) -> tuple[GrowState, int, int]:
-        """Greedy CONNECT; returns (state, last node index, number of nodes added). After the first step
-        the newest node is the nearest one to ``target``, so no further nearest-neighbour query is needed."""
-        state, i = self._step(tree, tree.nearest(target), target, False)
+        """Greedy CONNECT; returns (state, last node index, number of nodes added). A target that already
+        is a node of ``tree`` (an EXTEND that landed exactly on the other tree's node) is REACHED with no
+        step. After the first step the newest node is the nearest one to ``target``, so no further
+        nearest-neighbour query is needed."""
+        self.counters.connects += 1
+        i_near = tree.nearest(target)
+        gap = tree.q[i_near] - target
+        if float(gap @ gap) <= 1e-24:
+            return GrowState.REACHED, i_near, 0
+        threshold = self.settings.connection_threshold
+        if threshold is not None:
+            return self._connect_within(tree, i_near, target, threshold)
+        state, i = self._step(tree, i_near, target, False)
         steps = 0
         while state is GrowState.ADVANCED:
             steps += 1
             state, i = self._step(tree, i, target, False)
         if state is GrowState.REACHED:
             steps += 1
+        self.counters.connect_nodes += steps
+        return state, i, steps
+
+    def _connect_within(
+        self, tree: Tree, i_near: int, target: FloatArray, threshold: float
+    ) -> tuple[GrowState, int, int]:
+        """The source project's rule (``connection_threshold``): a single step of at most ``range`` toward
+        ``target`` (RRT-ExtExt in Kuffner & LaValle's terms), and the trees join only if that step ends
+        within ``threshold`` of it; the remaining gap is collision-checked and added as an edge."""
+        assert self.checker is not None
+        state, i = self._step(tree, i_near, target, False)
+        steps = 0 if state is GrowState.TRAPPED else 1
+        if state is GrowState.ADVANCED:
+            rest = target - tree.q[i]
+            gap = math.sqrt(float(rest @ rest))
+            if gap <= threshold and self.checker.check_motion(tree.q[i], target):
+                i = tree.add(target, i, float(tree.cost[i]) + gap)
+                state, steps = GrowState.REACHED, steps + 1
+        self.counters.connect_nodes += steps
         return state, i, steps
 
     # ----------------------------------------------------------------- search
@@ -138,6 +175,7 @@ class BiRRT(NumpyPlanner):
         budget = self._budget()
         ptc = query.ptc
         grow = 0
+        self.failed_connect = None
         while self._iterations < budget and not ptc():
             self._iterations += 1
             for q in query.more_goals(len(trees[1])):
@@ -145,9 +183,11 @@ class BiRRT(NumpyPlanner):
             tree, other = trees[grow], trees[1 - grow]
             state, i_new = self._extend(tree, self._target(grow))
             steps = 0
+            failed = None
             if state is not GrowState.TRAPPED:
                 q_new = tree.q[i_new].copy()
                 c_state, j, steps = self._connect(other, q_new)
+                failed = (1 - grow, i_new)
                 if c_state is GrowState.REACHED:
                     if grow == 0:
                         path = join_trees(tree, i_new, other, j, shared=True)
@@ -156,6 +196,7 @@ class BiRRT(NumpyPlanner):
                     path = self._postprocess(path)
                     self._record_cost(path_length(path))
                     return Outcome(path, exact=True, difference=0.0)
+            self.failed_connect = failed
             self._after_iteration(state, steps)
             if self._alternate:
                 grow = 1 - grow

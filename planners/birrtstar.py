@@ -9,7 +9,7 @@ References:
   IEEE/RSJ International Conference on Intelligent Robots and Systems (IROS), 2011, pp. 2640-2645,
   doi:10.1109/IROS.2011.6095077.
 
-Each iteration (algorithms.md §4): sample (from the informed PHS once a path of cost ``c_best`` exists, so
+Each iteration: sample (from the informed PHS once a path of cost ``c_best`` exists, so
 samples that cannot improve it are never used), extend the current tree by at most ``range``, choose the
 lowest-cost collision-free parent in its RRT* neighbourhood, rewire that tree (descendant costs updated),
 then try to connect the new node to the other tree: candidates are its RRT* neighbourhood plus its nearest
@@ -129,7 +129,7 @@ class BiRRTstar(NumpyPlanner):
             for q in query.more_goals(len(trees[1])):
                 trees[1].add(q, -1)
                 informed = None  # several goals: the single-pair PHS no longer bounds the informed set
-            x = self._sample(uniform, informed, trees, best) if s.informed_sampling else uniform.sample()
+            x = self._sample(uniform, informed, trees, best) if s.informed_sampling else self._uniform_sample(uniform)
             if x is None:
                 continue
             added = star_extend(
@@ -142,11 +142,34 @@ class BiRRTstar(NumpyPlanner):
                 r_rrt=r_rrt,
                 lazy=s.delay_collision_checking,
             )
+            self.counters.extends += 1
             if added is None:
+                self.counters.extends_trapped += 1
                 continue
-            i_new, changed = added
+            i_new, changed = added.i_new, added.rewired > 0
+            self.counters.rewires += added.rewired
+            self.counters.parent_changes += added.parent_changed
+            if s.connection_threshold is not None:  # the other tree takes one RRT* step toward the new node
+                self.counters.extends += 1
+                pulled = star_extend(
+                    other,
+                    tree.q[i_new].copy(),
+                    rng_max,
+                    check,
+                    use_k=s.use_k_nearest,
+                    k_rrt=k_rrt,
+                    r_rrt=r_rrt,
+                    lazy=s.delay_collision_checking,
+                )
+                if pulled is None:
+                    self.counters.extends_trapped += 1
+                else:
+                    self.counters.rewires += pulled.rewired
+                    self.counters.parent_changes += pulled.parent_changed
+                    changed = changed or pulled.rewired > 0
             link = self._connect(tree, other, i_new, best, k_rrt, r_rrt)
             if link is not None:
+                self.counters.connections += 1
                 j, length = link
                 if tree is trees[0]:
                     conns.add(i_new, j, length)
@@ -164,6 +187,8 @@ class BiRRTstar(NumpyPlanner):
             return closest_branch(self.trees[0], np.asarray(query.goals))
         start_branch = trees[0].branch(conns.start[best_k])[::-1]
         goal_branch = trees[1].branch(conns.goal[best_k])
+        if conns.length[best_k] == 0.0:  # the two trees share this configuration: list it once
+            goal_branch = goal_branch[1:]
         path = np.vstack([trees[0].q[start_branch], trees[1].q[goal_branch]])
         return Outcome(path, exact=True, difference=0.0)
 
@@ -173,17 +198,28 @@ class BiRRTstar(NumpyPlanner):
         """A sample that can improve ``best``: direct PHS sampling for one start and one goal, rejection
         against ``min |x - start| + min |x - goal| < best`` otherwise. None after too many rejections."""
         if not math.isfinite(best):
-            return uniform.sample()
+            return self._uniform_sample(uniform)
+        counters = self.counters
         if informed is not None:
-            return informed.sample()
+            rejected = informed.n_rejected
+            x = informed.sample()
+            counters.informed_rejections += informed.n_rejected - rejected
+            counters.informed_samples += x is not None
+            return x
         starts = trees[0].q[trees[0].parent[: len(trees[0])] < 0]
         goals = trees[1].q[trees[1].parent[: len(trees[1])] < 0]
         for _ in range(_SAMPLING_ATTEMPTS):
             x = uniform.sample()
             h = np.min(np.linalg.norm(starts - x, axis=1)) + np.min(np.linalg.norm(goals - x, axis=1))
             if h < best:
+                counters.informed_samples += 1
                 return x
+            counters.informed_rejections += 1
         return None
+
+    def _uniform_sample(self, uniform: UniformSampler) -> FloatArray:
+        self.counters.uniform_samples += 1
+        return uniform.sample()
 
     def _connect(
         self, tree: Tree, other: Tree, i_new: int, best: float, k_rrt: float, r_rrt: float
@@ -196,9 +232,15 @@ class BiRRTstar(NumpyPlanner):
         s = self.settings
         assert isinstance(s, BiRRTstarSettings) and self.checker is not None
         q_new = tree.q[i_new]
-        nbrs, dist = neighbourhood(other, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt, max_dist=self._range)
+        threshold = s.connection_threshold
+        if threshold is not None:
+            nbrs, dist = other.within(q_new, threshold)
+        else:
+            nbrs, dist = neighbourhood(
+                other, q_new, use_k=s.use_k_nearest, k_rrt=k_rrt, r_rrt=r_rrt, max_dist=self._range
+            )
         j_near = other.nearest(q_new)
-        if not np.any(nbrs == j_near):
+        if threshold is None and not np.any(nbrs == j_near):
             d_near = other.q[j_near] - q_new
             nbrs = np.append(nbrs, j_near)
             dist = np.append(dist, math.sqrt(float(d_near @ d_near)))

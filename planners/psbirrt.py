@@ -3,8 +3,8 @@ sampling, node correction and θ-cut path optimization, each switchable for abla
 
 Reference: the team's source paper describes PSBi-RRT only in words ("dual-target bias sampling, node
 correction, and θ-cut mechanisms", "elliptical sampling", "restricted sampling", "alternates bidirectional
-tree growth"); the original PSBi-RRT paper could not be found (docs: algorithms.md §1). This module is our
-**interpretation** (algorithms.md §1.3); docs/planners.md lists each choice and its reason:
+tree growth"); the original PSBi-RRT paper could not be found. This module is our **interpretation**;
+docs/planners.md lists each choice and its reason:
 
 * dual-target bias: with probability ``p_b`` a tree extends toward the *newest node of the other tree*
   (each tree has its own moving target; never the start/goal midpoint);
@@ -156,18 +156,23 @@ class PSBiRRT(BiRRT):
     def _target(self, grow: int) -> FloatArray:
         s = self.ps
         if not s.dual_target and self._informed is None:
-            return self._uniform.sample()  # no random draw: identical stream to BiRRT
+            return super()._target(grow)  # no random draw: identical stream to BiRRT
         u = self._rng.random()
         p_bias = self.bias_probability
         if u < p_bias:
             other = self.trees[1 - grow]
-            newest: FloatArray = other.q[len(other) - 1]
-            return newest
+            newest = len(other) - 1
+            self.counters.biased_targets += 1
+            if self.failed_connect == (grow, newest):
+                self.counters.biased_repeats += 1
+            target: FloatArray = other.q[newest]
+            return target
         if self._informed is not None and u < p_bias + s.ellipse_probability:
             x = self._informed.sample()
             if x is not None:
+                self.counters.elliptical_samples += 1
                 return x
-        return self._uniform.sample()
+        return super()._target(grow)
 
     def _advance(self, q_near: FloatArray, q_new: FloatArray, extending: bool) -> FloatArray | None:
         """Node correction (EXTEND steps only). If the edge q_near -> q_new collides, bisect the segment
@@ -195,13 +200,18 @@ class PSBiRRT(BiRRT):
         d = math.sqrt(float(delta @ delta))
         if lo * d < self.ps.correction_min_fraction * self._range:
             return None
+        self.counters.corrections += 1
         return q_lo
 
     def _after_iteration(self, extended: GrowState, connect_steps: int) -> None:
         self._failures = 0 if connect_steps > 0 else self._failures + 1
 
     def _postprocess(self, path: FloatArray) -> FloatArray:
+        """θ-cut of the joined path; the joined path is kept as :attr:`unsmoothed_path`."""
         if not self.ps.theta_cut:
             return path
         assert self.checker is not None
-        return theta_cut(path, self.ps.theta_threshold, self.checker.check_motion)
+        self.unsmoothed_path = path
+        cut = theta_cut(path, self.ps.theta_threshold, self.checker.check_motion)
+        self.counters.waypoints_cut += len(path) - len(cut)
+        return cut

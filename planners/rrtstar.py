@@ -2,14 +2,14 @@
 
 Reference: S. Karaman and E. Frazzoli, "Sampling-based algorithms for optimal motion planning",
 The International Journal of Robotics Research 30(7):846-894, 2011, doi:10.1177/0278364911406761,
-https://arxiv.org/abs/1105.1186. Neighbourhoods follow OMPL's ``RRTstar`` (algorithms.md §3):
+https://arxiv.org/abs/1105.1186. Neighbourhoods follow OMPL's ``RRTstar`` (``RRTstar.cpp``):
 
 * k-nearest: ``k = ceil(k_rrt * ln(n + 1))``, ``k_rrt = rewire_factor * 2^(d+1) * e * (1 + 1/d)``;
   neighbours farther than ``range`` are ignored.
 * radius: ``r = min(range, r_rrt * (ln(n + 1) / (n + 1))^(1/d))``,
   ``r_rrt = rewire_factor * (2 (1 + 1/d) * mu / zeta_d)^(1/d)`` with ``mu`` the box measure.
 
-Collision checking follows OMPL's ``RRTstar`` (algorithms.md §3). With ``delay_collision_checking`` (the
+Collision checking follows OMPL's ``RRTstar``. With ``delay_collision_checking`` (the
 default, as in OMPL) choose-parent sorts the neighbours by cost-to-come + edge length and checks them in that
 order, stopping at the first collision-free edge; without it, every neighbour cheaper than the best parent
 found so far is checked, in distance order (OMPL's eager mode). In both modes rewire checks an edge only if
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,6 +44,7 @@ from planners.tree import Tree
 __all__ = [
     "STAR_RANGE_CHECKS",
     "STAR_RANGE_DOC",
+    "Extension",
     "GoalSet",
     "RRTstar",
     "RRTstarSettings",
@@ -184,13 +185,21 @@ def rewire(tree: Tree, i_new: int, nbrs: IntArray, dist: FloatArray, check: Any,
     return rewired
 
 
+class Extension(NamedTuple):
+    """A node added by :func:`star_extend`: its index, how many neighbours it rewired, and whether its
+    cheapest valid parent is another node than the nearest one."""
+
+    i_new: int
+    rewired: int
+    parent_changed: bool
+
+
 def star_extend(
     tree: Tree, x: FloatArray, step: float, check: Any, *, use_k: bool, k_rrt: float, r_rrt: float, lazy: bool
-) -> tuple[int, bool] | None:
+) -> Extension | None:
     """RRT*'s EXTEND (Karaman & Frazzoli 2011, Alg. 6): steer from the nearest node towards ``x`` by at
     most ``step`` [rad]; if that edge is collision-free, add the new node under its cheapest valid parent
-    and rewire its neighbourhood. Returns (new node, whether any neighbour was rewired), or None when
-    nothing was added."""
+    and rewire its neighbourhood. Returns the :class:`Extension`, or None when nothing was added."""
     i_near = tree.nearest(x)
     q_near = tree.q[i_near]
     delta = x - q_near
@@ -204,7 +213,7 @@ def star_extend(
     cache: dict[int, bool] = {i_near: True}
     parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, step), check, cache, lazy=lazy)
     i_new = tree.add(q_new, parent, cost)
-    return i_new, rewire(tree, i_new, nbrs, dist, check, cache) > 0
+    return Extension(i_new, rewire(tree, i_new, nbrs, dist, check, cache), parent != i_near)
 
 
 class GoalSet:
@@ -225,17 +234,38 @@ class GoalSet:
         row: FloatArray = self.q[idx[int(rng.integers(idx.size))] if idx.size > 1 else idx[0]]
         return row
 
-    def claim(self, q: FloatArray, tol: float) -> bool:
-        """Mark and report the open goal within ``tol`` of ``q``, if any."""
+    def nearest_open(self, q: FloatArray, tol: float) -> int | None:
+        """Index of the open goal nearest to ``q`` if it is within ``tol``, else None."""
         diff = self.q - q
         dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
         dist[~self.open] = math.inf
         k = int(np.argmin(dist))
-        if dist[k] > tol:
-            return False
+        return None if dist[k] > tol else k
+
+    def close(self, k: int) -> None:
+        """Mark goal ``k`` as reached."""
         self.open[k] = False
         self.n_open -= 1
+
+    def claim(self, q: FloatArray, tol: float) -> bool:
+        """Mark and report the open goal within ``tol`` of ``q``, if any."""
+        k = self.nearest_open(q, tol)
+        if k is None:
+            return False
+        self.close(k)
         return True
+
+
+def _reach_goal(tree: Tree, i_node: int, goals: GoalSet, threshold: float, check: Any) -> int | None:
+    """``connection_threshold``: if an open goal lies within ``threshold`` of node ``i_node`` and the edge
+    to it is collision-free, add the goal as the node's child and return its index."""
+    q = tree.q[i_node]
+    k = goals.nearest_open(q, threshold)
+    if k is None or not check(q, goals.q[k]):
+        return None
+    goals.close(k)
+    gap = goals.q[k] - q
+    return tree.add(goals.q[k], i_node, float(tree.cost[i_node]) + math.sqrt(float(gap @ gap)))
 
 
 class RRTstar(NumpyPlanner):
@@ -271,7 +301,10 @@ class RRTstar(NumpyPlanner):
                 goals.add(q)
             x = goals.sample_open(rng) if goals.n_open and rng.random() < s.goal_bias else None
             if x is None:
+                self.counters.uniform_samples += 1
                 x = uniform.sample()
+            else:
+                self.counters.goal_samples += 1
             added = star_extend(
                 tree,
                 x,
@@ -282,12 +315,21 @@ class RRTstar(NumpyPlanner):
                 r_rrt=r_rrt,
                 lazy=s.delay_collision_checking,
             )
+            self.counters.extends += 1
             if added is None:
+                self.counters.extends_trapped += 1
                 continue
-            i_new, changed = added
+            i_new, changed = added.i_new, added.rewired > 0
+            self.counters.rewires += added.rewired
+            self.counters.parent_changes += added.parent_changed
             if goals.n_open and goals.claim(tree.q[i_new], tol):
                 goal_nodes.append(i_new)
                 changed = True
+            elif goals.n_open and s.connection_threshold is not None:
+                i_goal = _reach_goal(tree, i_new, goals, s.connection_threshold, check)
+                if i_goal is not None:
+                    goal_nodes.append(i_goal)
+                    changed = True
             if goal_nodes and changed:
                 current = float(tree.cost[goal_nodes].min())
                 if current < best:

@@ -5,9 +5,9 @@ so the per-iteration cost is an index increment. Returned rows are read-only vie
 copy them if you keep them.
 
 The PHS follows Gammell, Srinivasa & Barfoot, "Informed RRT*: Optimal Sampling-based Path Planning Focused
-via Direct Sampling of an Admissible Ellipsoidal Heuristic", IROS 2014, https://arxiv.org/abs/1404.2334
-(docs: algorithms.md §5): foci ``x_s``, ``x_g``, transverse diameter ``c_best``, rotated onto the
-start->goal line in all dimensions.
+via Direct Sampling of an Admissible Ellipsoidal Heuristic", IROS 2014, doi:10.1109/IROS.2014.6942976,
+as OMPL's ``PathLengthDirectInfSampler`` does it: foci ``x_s``, ``x_g``, transverse diameter ``c_best``,
+rotated onto the start->goal line in all dimensions.
 """
 
 from __future__ import annotations
@@ -108,6 +108,8 @@ class InformedSampler:
         self._transform: FloatArray = np.eye(self.dim)
         self._buf: FloatArray = np.empty((0, self.dim))
         self._i = 0
+        #: Candidates drawn and rejected so far (outside the box, or outside the PHS), cumulative.
+        self.n_rejected = 0
 
     @property
     def c_best(self) -> float:
@@ -154,6 +156,7 @@ class InformedSampler:
             cand = self.lower + self.rng.random((self.batch, self.dim)) * (self.upper - self.lower)
             ok = self.in_phs(cand)
         self._buf = cand[ok]
+        self.n_rejected += int(ok.size - np.count_nonzero(ok))
         self._buf.setflags(write=False)
         self._i = 0
 

@@ -113,6 +113,14 @@ class PlannerSettings:
     seed: int | None = setting(
         None, "seed of the planner's numpy Generator; None = fresh entropy", low=0, high=2**63 - 1
     )
+    connection_threshold: float | None = setting(
+        None,
+        "None = join the trees by the planner's own rule (greedy CONNECT, or the cheapest collision-free "
+        "edge); a distance [rad] = the source project's rule: the other tree takes one step toward the new "
+        "node, and the trees join (RRT*: the goal is reached) only within this distance, by a checked edge",
+        low=0.0,
+        low_open=True,
+    )
 
     #: ``range = None`` resolves to this fraction of the space's maximum extent (OMPL's
     #: ``magic::MAX_MOTION_LENGTH_AS_SPACE_EXTENT_FRACTION``) ...

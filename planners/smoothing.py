@@ -1,4 +1,4 @@
-"""Path post-processing: the collision-checked θ-cut of PSBi-RRT (algorithms.md §1.3, safe version).
+"""Path post-processing: the collision-checked θ-cut of PSBi-RRT (docs/planners.md, "θ-cut").
 
 Walk the path with an anchor ``a`` (the last kept waypoint). At waypoint ``p_i`` compute the turning angle
 between ``p_i - a`` and ``p_{i+1} - p_i``. If it is at most ``θ_th`` **and** the shortcut ``a -> p_{i+1}``

@@ -142,6 +142,25 @@ def free(dof: int) -> World:
     return World(lower=np.zeros(dof), upper=np.ones(dof), start=np.full(dof, 0.2), goal=np.full(dof, 0.8))
 
 
+def needle_7d(half_width: float = 5.0, gap: float = 1.0, wall: float = 0.6) -> World:
+    """A large 7-D box ``[-half_width, half_width]^7`` with start and goal ``gap`` apart on the first axis and
+    a small slab between them: the straight line is blocked, uniform samples fall mostly far away, and the
+    start-goal ellipse is a tiny part of the box."""
+    dof = 7
+    start, goal = np.zeros(dof), np.zeros(dof)
+    start[0], goal[0] = -gap / 2, gap / 2
+    lo, hi = np.full((1, dof), -wall / 2), np.full((1, dof), wall / 2)
+    lo[0, 0], hi[0, 0] = -0.1, 0.1
+    return World(
+        lower=np.full(dof, -half_width),
+        upper=np.full(dof, half_width),
+        box_lo=lo,
+        box_hi=hi,
+        start=start,
+        goal=goal,
+    )
+
+
 def spheres_7d(n_obstacles: int = 60, radius: float = 2.3, seed: int = 7) -> World:
     """Panda joint limits with random sphere obstacles in joint space."""
     rng = np.random.default_rng(seed)

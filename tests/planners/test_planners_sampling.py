@@ -105,3 +105,73 @@ def test_uniform_sampler_in_bounds_and_seeded() -> None:
     xb = np.array([b.sample() for _ in range(600)])
     np.testing.assert_array_equal(xa, xb)
     assert np.all((xa >= lo) & (xa <= hi))
+
+
+def _ks_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Two-sample Kolmogorov-Smirnov statistic: the largest gap between the empirical CDFs."""
+    grid = np.sort(np.concatenate([a, b]))
+    fa = np.searchsorted(np.sort(a), grid, side="right") / len(a)
+    fb = np.searchsorted(np.sort(b), grid, side="right") / len(b)
+    return float(np.abs(fa - fb).max())
+
+
+def _reference_phs(x_s: np.ndarray, x_g: np.ndarray, c_best: float, m: int, seed: int) -> np.ndarray:
+    """``m`` uniform samples of the PHS by a different construction than the sampler's: rejection from the
+    bounding box of the ellipsoid in its own frame, then a Householder reflection onto the focal axis."""
+    d = len(x_s)
+    rng = np.random.default_rng(seed)
+    c_min = float(np.linalg.norm(x_g - x_s))
+    radii = np.full(d, math.sqrt(c_best**2 - c_min**2) / 2)
+    radii[0] = c_best / 2
+    out: list[np.ndarray] = []
+    while sum(len(o) for o in out) < m:
+        y = rng.uniform(-1.0, 1.0, (50_000, d)) * radii
+        out.append(y[np.sum((y / radii) ** 2, axis=1) <= 1.0])
+    y = np.concatenate(out)[:m]
+    a = (x_g - x_s) / c_min
+    v = a - np.eye(d)[0]
+    if np.linalg.norm(v) > 1e-12:  # H maps e1 to a
+        v /= np.linalg.norm(v)
+        y = y - 2.0 * np.outer(y @ v, v)
+    return np.asarray(y + 0.5 * (x_s + x_g))
+
+
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(FOCI, st.floats(1.02, 2.0), st.integers(0, 2**31))
+def test_phs_samples_are_uniform(foci: tuple[int, list[float], list[float]], factor: float, seed: int) -> None:
+    """The sampler's distribution matches an independent uniform PHS sampler: focal sums (the radial
+    profile), the coordinate along the focal axis and along a random direction (the shape and rotation)."""
+    d, a, b = foci
+    xs, xg = np.array(a), np.array(b)
+    sampler = _sampler(d, a, b, seed)
+    assume(sampler.c_min >= 0.1)
+    c_best = factor * sampler.c_min
+    sampler.set_c_best(c_best)
+    n = 4000
+    x = sampler.sample_phs(n)
+    ref = _reference_phs(xs, xg, c_best, n, seed + 1)
+    axis = (xg - xs) / sampler.c_min
+    u = np.random.default_rng(seed + 2).normal(size=d)
+    u /= np.linalg.norm(u)
+    critical = 2.8 * math.sqrt(2.0 / n)  # KS at a family-wise error far below 1e-3
+    for stat in (
+        lambda p: np.linalg.norm(p - xs, axis=1) + np.linalg.norm(p - xg, axis=1),
+        lambda p: p @ axis,
+        lambda p: p @ u,
+    ):
+        assert _ks_distance(stat(x), stat(ref)) < critical
+
+
+def test_phs_directions_are_uniform_in_2d() -> None:
+    """In the ellipse's own frame a uniform sample has a uniform polar angle; a sampler that drew its
+    directions from a square (or any other non-spherical law) would crowd them on the diagonals."""
+    xs, xg = np.array([0.3, -0.2]), np.array([1.1, 0.4])
+    sampler = _sampler(2, list(xs), list(xg), seed=5)
+    c_best = 1.3 * sampler.c_min
+    sampler.set_c_best(c_best)
+    x = sampler.sample_phs(20_000) - 0.5 * (xs + xg)
+    a = (xg - xs) / sampler.c_min
+    r1, r2 = c_best / 2, math.sqrt(c_best**2 - sampler.c_min**2) / 2
+    angle = np.arctan2((x @ np.array([-a[1], a[0]])) / r2, (x @ a) / r1)
+    uniform = np.random.default_rng(6).uniform(-math.pi, math.pi, 20_000)
+    assert _ks_distance(np.abs(angle), np.abs(uniform)) < 2.8 * math.sqrt(2.0 / 20_000)

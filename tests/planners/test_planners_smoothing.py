@@ -81,3 +81,15 @@ def test_theta_cut_output_edges_always_pass_check_motion(seed: int, threshold: f
     for a, b in itertools.pairwise(cut):
         assert checker.check_motion(a, b)
     assert world.dense_path_ok(cut)
+
+
+def test_angles_are_measured_from_the_kept_anchor() -> None:
+    """On a half circle with 20° turns every *local* turn is below 45°, so a θ-cut that measured angles
+    against the original neighbours would cut it down to its chord; measured from the last kept waypoint
+    the accumulated turn soon exceeds 45° and waypoints must be kept."""
+    angles = np.linspace(math.pi, 0.0, 10)
+    arc = np.column_stack([np.cos(angles), np.sin(angles)])
+    cut = theta_cut(arc, math.pi / 4, lambda a, b: True)
+    assert 2 < len(cut) < len(arc)
+    for p, a, b in zip(cut[1:-1], cut[:-2], cut[2:], strict=True):
+        assert turning_angle(p - a, b - p) > 0.0
