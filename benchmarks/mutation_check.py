@@ -3,12 +3,13 @@
 Each mutation below replaces one exact snippet of the planners' source in a temporary copy of the
 repository, then runs the planner tests there (``pytest -x tests/planners -k "not ompl."``: the cases of
 OMPL's own planners test OMPL, and their wall-clock limits would make a loaded machine "catch" a mutation
-by accident). A mutation is *caught* when the tests fail. The script exits 1 if any mutation survives, and 2 if a snippet is no longer found exactly
-once (the list must follow the code: fix the snippet, never delete the mutation to get green).
+by accident). A mutation is *caught* when the tests fail. The script exits 1 if any mutation survives,
+and 2 if a snippet is no longer found exactly once (the list must follow the code: fix the snippet, never
+delete the mutation to get green).
 
 Usage::
 
-    python benchmarks/mutation_check.py            # every mutation (about 5-10 min on one core)
+    python benchmarks/mutation_check.py            # every mutation (~10 min on an idle core, ~30 loaded)
     python benchmarks/mutation_check.py --list     # what would be applied
     python benchmarks/mutation_check.py -k theta   # mutations whose id contains "theta"
 

@@ -107,7 +107,10 @@ def test_from_params_parses_strings_and_numbers() -> None:
 @pytest.mark.parametrize(
     ("params", "message"),
     [
-        ({"ranged": "1"}, "unknown parameter 'ranged' for BiRRTSettings; valid: connection_threshold, max_iterations, range, seed"),
+        (
+            {"ranged": "1"},
+            "unknown parameter 'ranged' for BiRRTSettings; valid: connection_threshold, max_iterations, range, seed",
+        ),
         ({"max_iterations": "1.5"}, "`max_iterations` must be an integer"),
         ({"max_iterations": 2.5}, "`max_iterations` must be an integer"),
         ({"range": "fast"}, "`range` must be a number"),
