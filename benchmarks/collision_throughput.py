@@ -1,19 +1,22 @@
-"""State checks per second of tamp's collision checker in a scenario's scene, on one core.
+"""State checks per second of tamp's collision checkers (``bound`` and ``pybullet``, side by side), one core.
 
-Two workloads, each repeated; the median is reported:
+Workloads, each repeated; the median is reported:
 
 * ``uniform``: ``is_valid`` on uniform random configurations within the joint bounds;
-* ``edges``: ``check_motion`` on short random edges (``--edge-length``) from valid states, as inside a
-  planner, counting every state the checker examined.
+* ``edges``: ``check_motion`` on short random edges (``--edge-length``) from valid states, counting every
+  state the checker resolved;
+* ``planner``: ``check_motion`` on the edges a psbirrt query checks in that scene (recorded once with the
+  PyBullet checker), counting every state resolved.
 
-Both run with self-collision on and, unless ``--no-attach``, with an object held in a top grasp.
-Rates are given by wall clock and by process CPU time (the machine is shared: CPU time is what one
-core delivers when the other processes are not counted). ``--ablations`` also times the raw
-pose + contact pass under alternative PyBullet set-ups, to justify the chosen one.
+Scenes: the scenario's (self-collision on and, unless ``--no-attach``, an object held in a top grasp),
+and with ``--mbm-problems N`` the first N problems of each MotionBenchMaker set. Both checkers see the
+same states in the same process, so the ``ratio`` column (bound / pybullet) is what the machine's load
+does not change. Rates are given by wall clock and by process CPU time. ``--ablations`` also times the
+raw pose + contact pass under alternative PyBullet set-ups, to justify the chosen one.
 
 Example::
 
-    python benchmarks/collision_throughput.py --scenario scenarios/table_cleaning.yaml --n 20000
+    nice -n 10 python benchmarks/collision_throughput.py --n 20000 --mbm-problems 3
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ import platform
 import statistics
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +36,7 @@ import pybullet
 
 from tamp_cli.scenario import Scenario, load_scenario
 from tamp_cli.world.acm import gripper_touch
+from tamp_cli.world.boundcheck import BoundChecker
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.filters import GROUP_ALL
 from tamp_cli.world.ik import IKStatus, solve_ik
@@ -60,41 +64,61 @@ def _timed(work: Callable[[], tuple[int, float]]) -> Rates:
     wall, cpu = time.perf_counter(), time.process_time()
     n, fraction = work()
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    return n / wall, n / max(cpu, 1e-9), fraction
+    return n / max(wall, 1e-9), n / max(cpu, 1e-9), fraction
 
 
-def uniform_rates(checker: CollisionChecker, n: int, rng: np.random.Generator) -> Rates:
-    """``is_valid`` on ``n`` uniform states; the fraction is of valid states."""
-    states = rng.uniform(checker.lower, checker.upper, size=(n, 7))
+def uniform_rates(checker: CollisionChecker, states: np.ndarray) -> Rates:
+    """``is_valid`` on ``states``; the fraction is of valid states."""
 
     def work() -> tuple[int, float]:
-        return n, sum(checker.is_valid(q) for q in states) / n
+        return len(states), sum(checker.is_valid(q) for q in states) / len(states)
 
     return _timed(work)
 
 
-def edge_rates(checker: CollisionChecker, n: int, rng: np.random.Generator, length: float) -> Rates:
-    """``check_motion`` on edges until ``n`` states are checked; the fraction is of free edges."""
-    starts = []
-    while len(starts) < max(64, n // 20):
-        q = rng.uniform(checker.lower, checker.upper)
-        if checker.is_valid(q):
-            starts.append(q)
-    ends = []
-    for q in starts:
-        d = rng.normal(size=7)
-        ends.append(np.clip(q + length * d / np.linalg.norm(d), checker.lower, checker.upper))
+def edge_rates(checker: CollisionChecker, edges: list[tuple[np.ndarray, np.ndarray]]) -> Rates:
+    """``check_motion`` on ``edges``, counting the states resolved; the fraction is of free edges."""
 
     def work() -> tuple[int, float]:
         checker.reset_counters()
-        free = edges = 0
-        while checker.n_state_checks < n:
-            i = edges % len(starts)
-            free += checker.check_motion(starts[i], ends[i])
-            edges += 1
-        return checker.n_state_checks, free / edges
+        free = sum(checker.check_motion(a, b) for a, b in edges)
+        return checker.n_state_checks, free / max(1, len(edges))
 
     return _timed(work)
+
+
+def random_edges(
+    checker: CollisionChecker, n: int, rng: np.random.Generator, length: float
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Edges of ``length`` [rad] from valid uniform states, about ``n`` states in all."""
+    per_edge = max(1, math.ceil(length / checker.resolution))
+    edges = []
+    while len(edges) * per_edge < n:
+        q = rng.uniform(checker.lower, checker.upper)
+        if checker.is_valid(q):
+            d = rng.normal(size=7)
+            edges.append((q, np.clip(q + length * d / np.linalg.norm(d), checker.lower, checker.upper)))
+    return edges
+
+
+class _EdgeRecorder(CollisionChecker):
+    """The PyBullet checker, keeping every edge it is asked about."""
+
+    edges: list[tuple[np.ndarray, np.ndarray]]
+
+    def check_motion(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        self.edges.append((q_a.copy(), q_b.copy()))
+        return super().check_motion(q_a, q_b)
+
+
+def planner_edges(world: World, start: np.ndarray, goal: np.ndarray, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The edges a psbirrt query (PyBullet checker, 2 s, then simplification) checks."""
+    from tamp_cli.motion.ompl_query import plan_motion
+
+    recorder = _EdgeRecorder(world)
+    recorder.edges = []
+    plan_motion(recorder, start, goal, planner="psbirrt", time_limit_s=2.0, seed=seed)
+    return recorder.edges
 
 
 # ------------------------------------------------------------------------------------------ ablations
@@ -157,6 +181,35 @@ def ablations(scenario: Scenario, held: str | None, n: int, seed: int) -> dict[s
     return out
 
 
+def _scenes(args: argparse.Namespace, rng: np.random.Generator) -> Iterator[tuple[str, World, np.ndarray, np.ndarray]]:
+    """(label, world, start, goal) of every scene, each world closed after use."""
+    scenario = load_scenario(args.scenario)
+    held = None if args.no_attach else args.attach
+    with World.from_scenario(scenario, merge_static=not args.no_merge_static) as world:
+        start = world.joints()
+        goal = np.array([1.2, 0.3, -0.4, -1.9, 0.2, 2.2, 0.3])
+        if held is not None:
+            start = grasp_object(world, CollisionChecker(world), held, rng)
+            goal = start.copy()
+            goal[0] += 1.5
+        checker = CollisionChecker(world)
+        while not checker.is_valid(goal):  # a valid goal about 2 rad away, the same for a given seed
+            d = rng.normal(size=7)
+            goal = np.clip(start + 2.0 * d / np.linalg.norm(d), world.lower, world.upper)
+        yield f"{scenario.name}+{held or 'nothing'}", world, start, goal
+    if args.mbm_problems:
+        from tamp_cli.moveit import MBM_FINGER_OPENING_M, list_problems, load_mbm_problem, to_world_spec
+        from tamp_cli.shipped import mbm_sample
+
+        with mbm_sample(args.mbm) as root:
+            for set_dir in sorted(p for p in root.iterdir() if p.is_dir()):
+                for index in list_problems(set_dir)[: args.mbm_problems]:
+                    problem = load_mbm_problem(set_dir, index)
+                    with World.from_spec(to_world_spec(problem.scene)) as world:
+                        world.set_fingers(MBM_FINGER_OPENING_M)
+                        yield f"{set_dir.name}/{index}", world, np.array(problem.start), np.array(problem.goal)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=Path("scenarios/table_cleaning.yaml"))
@@ -168,50 +221,57 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--attach", default="tray1", help="object to hold in a grasp")
     parser.add_argument("--no-attach", action="store_true", help="hold nothing")
     parser.add_argument("--no-merge-static", action="store_true", help="one body per static part")
+    parser.add_argument("--mbm-problems", type=int, default=0, help="also the first N problems of each MBM set")
+    parser.add_argument("--mbm", type=Path, help="folder of MotionBenchMaker sets (default: the shipped sample)")
     parser.add_argument("--ablations", action="store_true", help="also time alternative PyBullet set-ups")
     parser.add_argument("--out", type=Path, help="write the results as JSON here")
     args = parser.parse_args(argv)
 
     rng = np.random.default_rng(args.seed)
-    scenario = load_scenario(args.scenario)
-    held = None if args.no_attach else args.attach
-    runs: dict[str, list[Rates]] = {"uniform": [], "edges": []}
-    with World.from_scenario(scenario, merge_static=not args.no_merge_static) as world:
-        checker = CollisionChecker(world, resolution=args.resolution)
-        if held is not None:
-            grasp_object(world, checker, held, rng)
-        for _ in range(args.repeats):
-            runs["uniform"].append(uniform_rates(checker, args.n, rng))
-            runs["edges"].append(edge_rates(checker, args.n, rng, args.edge_length))
-        unconfirmed = checker.n_unconfirmed_contacts
-        n_self_pairs = len(world.self_pairs)
-
-    def median(k: str, i: int) -> float:
-        return statistics.median(r[i] for r in runs[k])
-
+    scenes: dict[str, object] = {}
+    print(f"{'scene':28s} {'workload':9s} {'checker':9s} {'wall checks/s':>14s} {'cpu checks/s':>13s} "
+          f"{'valid':>7s} {'ratio':>6s}")  # fmt: skip
+    for label, world, start, goal in _scenes(args, rng):
+        checkers = {
+            "bound": BoundChecker(world, resolution=args.resolution),
+            "pybullet": CollisionChecker(world, resolution=args.resolution),
+        }
+        inputs: dict[str, object] = {
+            "uniform": rng.uniform(world.lower, world.upper, size=(args.n, 7)),
+            "edges": random_edges(checkers["pybullet"], args.n, rng, args.edge_length),
+            "planner": planner_edges(world, start, goal, args.seed),
+        }
+        checkers["bound"].is_valid(start)  # build the model (and load the kernels) outside the timing
+        runs: dict[str, dict[str, list[Rates]]] = {k: {c: [] for c in checkers} for k in inputs}
+        for rep in range(args.repeats):
+            for name in list(checkers) if rep % 2 == 0 else list(checkers)[::-1]:
+                checker = checkers[name]
+                runs["uniform"][name].append(uniform_rates(checker, inputs["uniform"]))  # type: ignore[arg-type]
+                runs["edges"][name].append(edge_rates(checker, inputs["edges"]))  # type: ignore[arg-type]
+                runs["planner"][name].append(edge_rates(checker, inputs["planner"]))  # type: ignore[arg-type]
+        row: dict[str, object] = {"self_collision_pairs": len(world.self_pairs), "held": world.attached is not None}
+        for workload, by_checker in runs.items():
+            med = {c: [statistics.median(r[i] for r in rates) for i in range(3)] for c, rates in by_checker.items()}
+            ratio = med["bound"][1] / med["pybullet"][1]
+            row[workload] = {"median_wall_checks_per_s": {c: m[0] for c, m in med.items()},
+                             "median_cpu_checks_per_s": {c: m[1] for c, m in med.items()},
+                             "valid_fraction": med["pybullet"][2], "cpu_ratio": ratio}  # fmt: skip
+            for c, m in med.items():
+                shown = f"{ratio:6.1f}" if c == "bound" else ""
+                print(f"{label:28s} {workload:9s} {c:9s} {m[0]:14,.0f} {m[1]:13,.0f} {m[2]:7.1%} {shown}")
+        scenes[label] = row
     result: dict[str, object] = {
-        "scenario": str(args.scenario),
         "n": args.n,
         "repeats": args.repeats,
-        "held_object": held,
-        "merge_static": not args.no_merge_static,
         "edge_length_rad": args.edge_length,
         "resolution_rad": args.resolution,
-        "self_collision_pairs": n_self_pairs,
-        "median_wall_checks_per_s": {k: median(k, 0) for k in runs},
-        "median_cpu_checks_per_s": {k: median(k, 1) for k in runs},
-        "valid_fraction": {k: median(k, 2) for k in runs},
-        "runs": {k: [list(r) for r in v] for k, v in runs.items()},
-        "unconfirmed_contacts_last_repeat": unconfirmed,
+        "scenes": scenes,
         "python": platform.python_version(),
         "pybullet_api": pybullet.getAPIVersion(),
     }
-    print(f"held: {held or 'nothing'}; self-collision pairs: {n_self_pairs}; n = {args.n} x {args.repeats}")
-    print(f"{'workload':9s} {'wall checks/s':>14s} {'cpu checks/s':>13s} {'valid':>7s}")
-    for k in runs:
-        print(f"{k:9s} {median(k, 0):14,.0f} {median(k, 1):13,.0f} {median(k, 2):7.1%}")
     if args.ablations:
-        table = ablations(scenario, held, min(args.n, 5000), args.seed)
+        held = None if args.no_attach else args.attach
+        table = ablations(load_scenario(args.scenario), held, min(args.n, 5000), args.seed)
         result["ablations_cpu_us_per_state"] = table
         print("\nraw pose + contact pass, CPU µs/state (uniform states):")
         for label, us in table.items():

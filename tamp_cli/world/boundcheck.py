@@ -18,6 +18,7 @@ a shape that cannot be bounded, nothing is cleared and every state goes to PyBul
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 import time
@@ -47,7 +48,7 @@ CLEAR_MARGIN_M = 1e-5
 _ZERO_STEP = np.zeros(7)
 _DIST = pb.CONTACT_DISTANCE
 # The compiled kernels, typed loosely (numba's dispatchers declare no argument list).
-_edge_uncleared: Any = statekernels.edge_uncleared
+_edge_scan: Any = statekernels.edge_scan
 _state_radius: Any = statekernels.state_radius
 #: How a state the bounds do not clear is decided: ``pairs``, PyBullet's stateless ``getClosestPoints``
 #: on each uncleared pair; ``state``, the PyBullet checker's whole-state contact pass.
@@ -55,10 +56,19 @@ EXACT_MODES = ("pairs", "state")
 
 
 @functools.lru_cache(maxsize=4096)
-def _order_array(n: int) -> npt.NDArray[np.int64]:
-    out = np.asarray(edge_order(n), dtype=np.int64)
-    out.setflags(write=False)
-    return out
+def _order_arrays(n: int) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """The PyBullet checker's order of states 1..n, and for each how far its bounds are worth extending: the
+    longer of the two runs of states between it and its nearest neighbours earlier in that order."""
+    order = np.asarray(edge_order(n), dtype=np.int64)
+    seen = [0, n + 1]  # state 0 and a sentinel past the end
+    wants = np.empty(n, dtype=np.int64)
+    for pos, k in enumerate(order.tolist()):
+        i = bisect.bisect_left(seen, k)
+        wants[pos] = max(k - seen[i - 1], seen[i] - k) - 1
+        seen.insert(i, k)
+    order.setflags(write=False)
+    wants.setflags(write=False)
+    return order, wants
 
 
 class BoundChecker(CollisionChecker):
@@ -87,9 +97,7 @@ class BoundChecker(CollisionChecker):
         self.exact = exact
         self.n_pybullet_states = 0
         self.n_bound_evaluations = 0
-        self._flags = np.zeros(64, dtype=np.bool_)
-        self._stack = np.zeros((130, 2), dtype=np.int64)
-        self._out = np.zeros((64, 2), dtype=np.int64)
+        self._covered = np.zeros(64, dtype=np.bool_)
 
     def reset_counters(self) -> None:
         """Zero every counter (the PyBullet checker's and :attr:`n_pybullet_states`, ...)."""
@@ -128,23 +136,26 @@ class BoundChecker(CollisionChecker):
             model = self.model()
             if self._base_hits or not model.ok:
                 return self._fallback(q_a, q_b, n, end)
-            if len(self._flags) <= n:
-                self._flags = np.zeros(2 * n + 2, dtype=np.bool_)
-                self._stack = np.zeros((4 * n + 4, 2), dtype=np.int64)
-                self._out = np.zeros((2 * n + 2, 2), dtype=np.int64)
+            if len(self._covered) <= n:
+                self._covered = np.zeros(2 * n + 2, dtype=np.bool_)
             a = np.ascontiguousarray(q_a, dtype=np.float64)
             b = np.ascontiguousarray(q_b, dtype=np.float64)
-            count, evaluations = _edge_uncleared(
-                a, b, n, _order_array(n), CLEAR_MARGIN_M, *model.args, *model.scratch,
-                self._flags, self._stack, self._out,
-            )  # fmt: skip
-            self.n_bound_evaluations += int(evaluations)
-            if count:
-                for k, pos in self._out[: int(count)].tolist():
-                    state = q_b if k == n else q_a + (k / n) * delta
-                    if not self._exact(state, end if k == n else state.tolist(), model):
-                        self.n_state_checks += pos + 1
-                        return False
+            order, wants = _order_arrays(n)
+            covered, pos = self._covered, 0
+            while True:
+                pos, evaluations = _edge_scan(
+                    a, b, n, order, wants, pos, CLEAR_MARGIN_M, *model.args, *model.scratch, covered
+                )
+                self.n_bound_evaluations += int(evaluations)
+                if pos < 0:
+                    break
+                k = int(order[pos])
+                state = q_b if k == n else q_a + (k / n) * delta
+                if not self._exact(state, end if k == n else state.tolist(), model):
+                    self.n_state_checks += pos + 1
+                    return False
+                covered[k] = True
+                pos += 1
             self.n_state_checks += n
             return True
         finally:

@@ -76,7 +76,7 @@ class BoundModel:
         ok: False when the kinematics could not be reproduced, or a shape cannot be bounded; then nothing
             may be cleared.
         args: the model arrays, in :func:`~tamp_cli.world.statekernels.state_radius` order.
-        scratch: the kernels' work arrays (``rot`` .. ``g``), with the fixed pieces' poses filled in.
+        scratch: the kernels' work arrays (``rot`` .. ``hint``), with the fixed pieces' poses filled in.
         n_tests: number of tested pairs.
         part_names: readable name of each part (for diagnostics).
         test_keys: each test's (body_a, link_a, body_b, link_b), as PyBullet names the pair.
@@ -282,6 +282,7 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
         np.zeros(len(parts)),
         np.zeros((4, 3)),
         np.zeros(GJK_SCRATCH),
+        np.zeros((len(tests), 3)),
     )
     keys = []
     for kind, a, b in tests:

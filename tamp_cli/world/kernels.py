@@ -216,20 +216,32 @@ def _closest_on_simplex(w, m, g):
 
 
 @njit(cache=True)
-def separation(ca, cb, piece_i, piece_f, pose, verts, vx, vy, vz, enough, hopeless, w, g):
+def separation(ca, cb, piece_i, piece_f, pose, verts, vx, vy, vz, enough, hopeless, w, g, hint, t):
     """A lower bound [m] of the distance between the cores of pieces ``ca`` and ``cb`` (growths not
     subtracted). ``(vx, vy, vz)`` is a point of A - B to start from. Stops once the bound reaches
     ``enough``, or once the distance is known to be at most ``hopeless``. ``w`` (4, 3) and ``g`` are
-    scratch."""
+    scratch. ``hint[t]`` is a direction to try first (the last one of this test, 0 for none); the final
+    direction is stored there."""
     ka, a0, a1 = piece_i[ca, 0], piece_i[ca, 2], piece_i[ca, 3]
     kb, b0, b1 = piece_i[cb, 0], piece_i[cb, 2], piece_i[cb, 3]
+    best = -1e300
+    hx, hy, hz = hint[t, 0], hint[t, 1], hint[t, 2]
+    hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+    if hn > 0.0:
+        # The last separating direction of this test: often still good, and then one pair of supports.
+        ax, ay, az = support(ka, pose, piece_f, ca, verts, a0, a1, -hx, -hy, -hz)
+        bx, by, bz = support(kb, pose, piece_f, cb, verts, b0, b1, hx, hy, hz)
+        vx, vy, vz = ax - bx, ay - by, az - bz
+        best = (hx * vx + hy * vy + hz * vz) / hn
+        if best >= enough:
+            return best
     w[0, 0], w[0, 1], w[0, 2] = vx, vy, vz
     m = 1
-    best = -1e300
     for _ in range(_GJK_ITERATIONS):
         vv = vx * vx + vy * vy + vz * vz
         if vv <= 1e-24:
             return best
+        hint[t, 0], hint[t, 1], hint[t, 2] = vx, vy, vz
         norm = math.sqrt(vv)
         if norm <= hopeless:
             return best

@@ -67,20 +67,39 @@ def _start(piece_i, pose, verts, c):
 
 
 @njit(cache=True)
-def _gjk(ca, cb, piece_i, piece_f, pose, verts, enough, hopeless, w, g):
+def _gjk(ca, cb, piece_i, piece_f, pose, verts, enough, hopeless, w, g, hint, t):
     """Lower bound [m] of the distance between pieces ``ca`` and ``cb``, growths subtracted."""
     grow = _growth(piece_i, piece_f, ca) + _growth(piece_i, piece_f, cb)
     ax, ay, az = _start(piece_i, pose, verts, ca)
     bx, by, bz = _start(piece_i, pose, verts, cb)
     core = separation(
-        ca, cb, piece_i, piece_f, pose, verts, ax - bx, ay - by, az - bz, enough + grow, hopeless + grow, w, g
+        ca, cb, piece_i, piece_f, pose, verts, ax - bx, ay - by, az - bz, enough + grow, hopeless + grow, w, g, hint, t
     )
     return core - grow
 
 
 @njit(cache=True)
 def _obstacle_bound(
-    p, u, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, unit_i, unit_f, w, g
+    p,
+    u,
+    need,
+    need_gjk,
+    margin,
+    part_i,
+    part_f,
+    ball,
+    wc,
+    bc,
+    piece_i,
+    piece_f,
+    pose,
+    verts,
+    unit_i,
+    unit_f,
+    w,
+    g,
+    hint,
+    t,
 ):
     """Lower bound [m] of part ``p`` against obstacle unit ``u``, refined until it reaches ``need``."""
     lb = point_aabb(bc[p, 0], bc[p, 1], bc[p, 2], unit_f, u) - part_f[p, 3]
@@ -99,7 +118,7 @@ def _obstacle_bound(
             # The part's hulls: the bound is the smallest of theirs (each at least its GJK bound).
             d2 = 1e300
             for h in range(part_i[p, 3], part_i[p, 4]):
-                d = _gjk(h, c, piece_i, piece_f, pose, verts, need, max(d1, margin), w, g)
+                d = _gjk(h, c, piece_i, piece_f, pose, verts, need, max(d1, margin), w, g, hint, t)
                 if d < d2:
                     d2 = d
             d1 = max(d1, d2)
@@ -111,7 +130,9 @@ def _obstacle_bound(
 
 
 @njit(cache=True)
-def _pair_bound(pa, pb, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g):
+def _pair_bound(
+    pa, pb, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g, hint, t
+):
     """Lower bound [m] of part ``pa`` against part ``pb``, refined until it reaches ``need``."""
     dx, dy, dz = bc[pa, 0] - bc[pb, 0], bc[pa, 1] - bc[pb, 1], bc[pa, 2] - bc[pb, 2]
     lb = math.sqrt(dx * dx + dy * dy + dz * dz) - part_f[pa, 3] - part_f[pb, 3]
@@ -130,7 +151,7 @@ def _pair_bound(pa, pb, need, need_gjk, margin, part_i, part_f, ball, wc, bc, pi
     best = 1e300
     for ha in range(part_i[pa, 3], part_i[pa, 4]):
         for hb in range(part_i[pb, 3], part_i[pb, 4]):
-            d = _gjk(ha, hb, piece_i, piece_f, pose, verts, need, max(lb, margin), w, g)
+            d = _gjk(ha, hb, piece_i, piece_f, pose, verts, need, max(lb, margin), w, g, hint, t)
             if d < best:
                 best = d
     return max(lb, best)
@@ -182,6 +203,7 @@ def state_radius(
     mu_p,
     w,
     g,
+    hint,
 ):
     """How many steps of ``dstep`` [rad] (per joint) around ``q`` are proven free, at most ``want``, from the
     tests ``start`` on; ``-(t + 1)`` when ``q`` itself is not, test ``t`` being the first whose bound is at
@@ -223,12 +245,13 @@ def state_radius(
         if kind == 0:
             lb = _obstacle_bound(
                 a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
-                unit_i, unit_f, w, g,
+                unit_i, unit_f, w, g, hint, t,
             )  # fmt: skip
         else:
             lb = _pair_bound(
-                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g
-            )
+                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g,
+                hint, t,
+            )  # fmt: skip
         if not lb > margin:
             return -(t + 1)
         if mu > 0.0 and lb < need:
@@ -239,11 +262,13 @@ def state_radius(
 
 
 @njit(cache=True)
-def edge_uncleared(
+def edge_scan(
     qa,
     qb,
     n,
     order,
+    wants,
+    start,
     margin,
     base,
     steps_i,
@@ -266,59 +291,47 @@ def edge_uncleared(
     mu_p,
     w,
     g,
-    flags,
-    stack,
-    out,
+    hint,
+    covered,
 ):
-    """The states ``k`` (1..n) of the edge ``qa -> qb`` cut into ``n`` steps that the bounds do not clear.
+    """Walk the states of the edge ``qa -> qb`` (cut into ``n`` steps) in ``order`` from position ``start``
+    and return (the position of the first state the bounds do not clear, or -1; bound evaluations).
 
-    State ``k`` is ``qa + (k / n) (qb - qa)``, state ``n`` is ``qb``. Writes them to ``out[:, 0]`` in
-    ``order``, with their position in ``order`` in ``out[:, 1]``; returns (how many, number of states at
-    which bounds were evaluated). ``flags`` (>= n + 1), ``stack`` (>= 2 n + 2, 2) and the rest are scratch.
+    State ``k`` is ``qa + (k / n) (qb - qa)``, state ``n`` is ``qb``. An evaluated state clears itself and
+    as many neighbours on each side as its bounds allow, at most ``wants[pos]`` (the distance to the
+    nearest state earlier in the order, less one); ``covered`` (>= n + 1) keeps what is cleared between
+    calls and is reset when ``start`` is 0. The caller decides an uncleared state and resumes after it.
     """
     dof = qa.shape[0]
     dstep = np.empty(dof)
     q = np.empty(dof)
     for i in range(dof):
         dstep[i] = abs(qb[i] - qa[i]) / n
-    for k in range(n + 1):
-        flags[k] = False
-    stack[0, 0], stack[0, 1] = 1, n
-    top = 1
+    if start == 0:
+        for k in range(n + 1):
+            covered[k] = False
     evaluations = 0
-    while top > 0:
-        top -= 1
-        lo, hi = stack[top, 0], stack[top, 1]
-        m = (lo + hi) // 2
-        if m == n:
+    for pos in range(start, order.shape[0]):
+        k = order[pos]
+        if covered[k]:
+            continue
+        if k == n:
             for i in range(dof):
                 q[i] = qb[i]
         else:
-            f = m / n
+            f = k / n
             for i in range(dof):
                 q[i] = qa[i] + f * (qb[i] - qa[i])
         r = state_radius(
-            q, dstep, max(m - lo, hi - m), 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball,
-            piece_i, piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g,
+            q, dstep, wants[pos], 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball,
+            piece_i, piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
         )  # fmt: skip
         evaluations += 1
         if r < 0:
-            flags[m] = True
-            r = 0
-        if m - r - 1 >= lo:
-            stack[top, 0], stack[top, 1] = lo, m - r - 1
-            top += 1
-        if m + r + 1 <= hi:
-            stack[top, 0], stack[top, 1] = m + r + 1, hi
-            top += 1
-    count = 0
-    for pos in range(order.shape[0]):
-        k = order[pos]
-        if flags[k]:
-            out[count, 0] = k
-            out[count, 1] = pos
-            count += 1
-    return count, evaluations
+            return pos, evaluations
+        for j in range(max(1, k - r), min(n, k + r) + 1):
+            covered[j] = True
+    return -1, evaluations
 
 
 @njit(cache=True)
@@ -345,6 +358,7 @@ def pair_bounds(
     mu_p,
     w,
     g,
+    hint,
     out,
 ):
     """Every test's lower bound [m] at ``q``, refined as far as the levels go (diagnostics and tests)."""
@@ -354,9 +368,10 @@ def pair_bounds(
         if kind == 0:
             out[t] = _obstacle_bound(
                 a, b, 1e300, 1e300, -1e300, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
-                unit_i, unit_f, w, g,
+                unit_i, unit_f, w, g, hint, t,
             )  # fmt: skip
         else:
             out[t] = _pair_bound(
-                a, b, 1e300, 1e300, -1e300, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g
-            )
+                a, b, 1e300, 1e300, -1e300, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g,
+                hint, t,
+            )  # fmt: skip
