@@ -21,12 +21,15 @@ from tamp_cli.motion.ompl_query import MotionResult, MotionStatus, path_length, 
 from tamp_cli.world.acm import Allowance
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKResult, solve_ik
+from tamp_cli.world.recheck.verifier import PathVerifier
 from tamp_cli.world.world import World
 
 FloatArray = NDArray[np.float64]
 
 #: Resolution of the independent re-check of every path before execution [rad].
 RECHECK_RESOLUTION_RAD = 0.005
+#: A joint-space path that fails the independent check is planned again with another seed, this many times.
+RECHECK_RETRIES = 2
 
 
 @dataclass(frozen=True)
@@ -102,6 +105,8 @@ class MotionContext:
         self.checker = checker
         self.settings = settings
         self.records: list[QueryRecord] = []
+        #: The independent check of every path; remembers the verdicts of the paths that passed.
+        self.verifier = PathVerifier(world, RECHECK_RESOLUTION_RAD)
         self._n_queries = 0
         self.rng = np.random.default_rng(settings.seed)
 
@@ -151,43 +156,45 @@ class MotionContext:
         return result
 
     def free(self, action_index: int, label: str, q_start: FloatArray, q_goal: FloatArray) -> MotionResult:
-        """Plan a joint-space path with the configured planner; the result is re-checked independently."""
-        result = plan_motion(
-            self.checker,
-            q_start,
-            q_goal,
-            planner=self.settings.planner,
-            time_limit_s=self.settings.time_limit_s,
-            seed=self.next_seed(),
-            params=self.settings.params,
-            independent_check=self.recheck,
-            describe_collision=self.describe,
-        )
-        self.records.append(
-            QueryRecord(
-                action_index,
-                label,
-                "joint",
-                result.status.value,
-                result.planner,
-                result.planning_time_s,
-                result.length_rad,
-                result.collision_checks,
-                result.message,
+        """Plan a joint-space path with the configured planner; the result is re-checked independently.
+
+        A path that the independent check rejects is planned again with the next seed, at most
+        :data:`RECHECK_RETRIES` times; every attempt is recorded.
+        """
+        for _ in range(1 + RECHECK_RETRIES):
+            result = plan_motion(
+                self.checker,
+                q_start,
+                q_goal,
+                planner=self.settings.planner,
+                time_limit_s=self.settings.time_limit_s,
+                seed=self.next_seed(),
+                params=self.settings.params,
+                independent_check=self.recheck,
+                describe_collision=self.describe,
             )
-        )
+            self.records.append(
+                QueryRecord(
+                    action_index,
+                    label,
+                    "joint",
+                    result.status.value,
+                    result.planner,
+                    result.planning_time_s,
+                    result.length_rad,
+                    result.collision_checks,
+                    result.message,
+                )
+            )
+            if result.status is not MotionStatus.FAILED_CHECK:
+                break
         return result
 
     def recheck(self, path: FloatArray) -> tuple[bool, str]:
-        """The independent, finer re-check of a path (a different code path from the planner's checker)."""
-        from tamp_cli.world.recheck.validate import validate_path
-
-        q = self.world.joints()
-        try:
-            check = validate_path(self.world, path, resolution=RECHECK_RESOLUTION_RAD)
-        finally:
-            self.world.set_joints(q)
-        return bool(check.ok), check.reason
+        """The independent check of a path: the finer sampled re-check (a different code path from the
+        planner's checker), then the edge certificate (:mod:`tamp_cli.world.recheck`)."""
+        verdict = self.verifier.check(path)
+        return verdict.ok, verdict.reason
 
     def describe(self, q: FloatArray) -> str:
         """``link vs body`` for the first colliding pair at ``q``."""

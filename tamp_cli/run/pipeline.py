@@ -112,6 +112,7 @@ class _Runner:
 
             self.recorder = Recorder(execution)
         self.wiped = False
+        self.checks: dict[int, dict[str, Any] | None] = {}  # id(outcome) -> how its path was verified
         self.pending_faults: list[Fault] = list(scenario.faults)
         self.actions.release_offsets = {
             f.object: f.offset_m for f in scenario.faults if isinstance(f, ReleaseOffsetFault)
@@ -180,7 +181,7 @@ class _Runner:
                 self._resync_planning()
                 return explanation.facts, f"{step} failed: {explanation.reason}", explanation.added
             outcomes = self._execute(motion)
-            entry.segments = [_outcome_dict(o) for o in outcomes]
+            entry.segments = [_outcome_dict(o, self.checks.get(id(o))) for o in outcomes]
             entry.unplanned_contacts = sum(len(o.contacts) for o in outcomes)
             expected = apply_effects(facts, step)
             if step.name == "wipe":
@@ -257,6 +258,7 @@ class _Runner:
         t0 = time.perf_counter()
         outcomes = []
         for seg in motion.segments:
+            check = self._verified(seg)
             for piece in self._inject_slip(seg):
                 if piece is None:
                     slipped = self.executor.slip()
@@ -264,6 +266,7 @@ class _Runner:
                     self.report.faults.append(f"{slipped} slipped out of the gripper during {seg.action}")
                     continue
                 outcome = self.executor.execute_segment(piece, on_frame=self.recorder)
+                self.checks[id(outcome)] = check
                 outcomes.append(outcome)
                 self.executed.append(piece)
                 if not outcome.ok:
@@ -272,6 +275,24 @@ class _Runner:
                 break
         self.report.times_s["execution"] += time.perf_counter() - t0
         return outcomes
+
+    def _verified(self, seg: Segment) -> dict[str, Any] | None:
+        """How the segment's path was shown free (for the report); stops the run, executing nothing, if a
+        moving segment's path never passed the independent check with the segment's allowances."""
+        if seg.kind in (SegmentKind.CLOSE, SegmentKind.OPEN) and len(seg.path) == 1:
+            return None  # no motion: its configuration ends a verified path
+        verdict = self.ctx.verifier.verdict_of(seg.path)
+        where = f"{seg.action}/{seg.label}"
+        if verdict is None:
+            self._stop(f"{where}: its path never passed the independent check; it was not executed")
+        if set(verdict.allowances) != set(seg.allowances):
+            self._stop(f"{where}: its path was checked with other allowed contacts than it carries; not executed")
+        summary = verdict.as_dict()
+        totals = self.report.verification
+        for key in ("edges", "certified_edges", "dense_edges"):
+            totals[key] = totals.get(key, 0) + summary[key]
+        totals["segments"] = totals.get("segments", 0) + 1
+        return summary
 
     def _inject_slip(self, seg: Segment) -> list[Segment | None]:
         """``[seg]``, or, for a pending slip fault, the segment split where it slips (``None`` marks it)."""
@@ -325,7 +346,7 @@ def _options_dict(options: RunOptions) -> dict[str, Any]:
     return data
 
 
-def _outcome_dict(o: SegmentOutcome) -> dict[str, Any]:
+def _outcome_dict(o: SegmentOutcome, check: dict[str, Any] | None) -> dict[str, Any]:
     return {
         "label": o.segment.label,
         "kind": o.segment.kind.value,
@@ -337,6 +358,7 @@ def _outcome_dict(o: SegmentOutcome) -> dict[str, Any]:
         "final_error_rad": o.final_error_rad,
         "unplanned_contacts": [c.describe() for c in o.contacts],
         "allowed": [f"{', '.join(e.parts())} may touch {e.body}" for e in o.segment.allowances],
+        "check": check,
         "coverage_after": o.coverage_after if o.segment.kind is SegmentKind.WIPE else None,
     }
 

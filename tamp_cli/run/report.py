@@ -80,6 +80,7 @@ class RunReport:
     outputs: dict[str, str] = field(default_factory=dict)
     faults: list[str] = field(default_factory=list)
     allowed_collisions: dict[str, Any] = field(default_factory=dict)
+    verification: dict[str, int] = field(default_factory=dict)
 
     @property
     def replans(self) -> int:

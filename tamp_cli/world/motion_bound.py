@@ -9,6 +9,7 @@ PyBullet's geometry. Proof and use (edge certificates): ``docs/safety.md``.
 
 from __future__ import annotations
 
+import itertools
 import weakref
 
 import numpy as np
@@ -108,7 +109,7 @@ class MotionBound(HoldsWorld):
                 # down are rigid in their predecessors' frames; the capsule is rigid in the last one's.
                 nearer = [path[m] for m in range(i - 1, -1, -1)]  # joint frames from k's successor down to b
                 reach = _point_line_distance(origins[nearer[0]], axis_origin, direction)
-                reach += sum(float(np.linalg.norm(origins[g] - origins[h])) for h, g in zip(nearer, nearer[1:]))
+                reach += sum(float(np.linalg.norm(origins[g] - origins[h])) for h, g in itertools.pairwise(nearer))
                 last = origins[nearer[-1]]
                 reach += max(float(np.linalg.norm(p - last)) for p in (cap.a, cap.b)) + cap.radius
                 self.radii[k, b] = reach
@@ -138,7 +139,7 @@ class MotionBound(HoldsWorld):
         both sides' radii count."""
         a, b = self.column(body_a), self.column(body_b)
         mask = self.chain[a][b]
-        ma, mb = set(self._movers[a]), set(self._movers[b])
+        mb = set(self._movers[b])
         weights = np.zeros(self.radii.shape[0])
         for k in np.flatnonzero(mask):
             weights[k] += self.radii[k, b] if k in mb else self.radii[k, a]

@@ -221,9 +221,19 @@ class Prefilter(HoldsWorld):
 
     def needed(self, qs: FloatArray) -> BoolArray:
         """For states ``qs`` (n, 7) [rad]: True where query j must be run at state i, shape (n, n_queries)."""
+        result: BoolArray = ~(self.lower_bounds(qs) > PREFILTER_MARGIN_M)
+        return result
+
+    def lower_bounds(self, qs: FloatArray) -> FloatArray:
+        """Lower bounds [m] of each query's distance at states ``qs`` (n, 7) [rad], shape (n, n_queries).
+
+        ``-inf`` where nothing is proven (the kinematics disagree with PyBullet, an unbounded shape); the
+        bounds are refined only until they exceed :data:`PREFILTER_MARGIN_M`; they carry the forward
+        kinematics' error (at most 1 µm, see :mod:`tamp_cli.world.kinematics`).
+        """
         n = len(qs)
         if not self.kinematics.ok:
-            return np.ones((n, self.n_queries), dtype=bool)
+            return np.full((n, self.n_queries), -np.inf)
         lower = np.empty((n, self.n_queries))
         lower[:] = self.constant
         rot, org = self.kinematics.frames(qs)
@@ -236,7 +246,7 @@ class Prefilter(HoldsWorld):
             lower[:, self.pair_query] = self._pair_bounds(a, b, mid, swept, qs)
         if len(self.box_query):
             lower[:, self.box_query] = self._box_bounds(a, b, mid, swept)
-        return ~(lower > PREFILTER_MARGIN_M)
+        return lower
 
     def _pair_bounds(
         self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray], qs: FloatArray

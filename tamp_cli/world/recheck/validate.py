@@ -139,6 +139,15 @@ class _Query:
         """(body_a, link_a, body_b, link_b); a link of None means all links."""
         return (self.body_a, self.link_a, self.body_b, self.link_b)
 
+    def min_distance(self, client: int, search_m: float) -> float:
+        """The smallest signed distance [m] of this query's counting points, or ``search_m`` if none is
+        within ``search_m``."""
+        points = pybullet.getClosestPoints(self.body_a, self.body_b, search_m, physicsClientId=client, **self.kwargs)
+        distances = [
+            float(p[pb.CONTACT_DISTANCE]) for p in points if int(p[pb.CONTACT_LINK_A]) not in self.skip_links_a
+        ]
+        return min([search_m, *distances])
+
     def collision(self, client: int) -> tuple[tuple[str, str], float] | None:
         """The deepest counting penetration of this query, or None."""
         points = pybullet.getClosestPoints(
