@@ -89,6 +89,7 @@ def run_extras(record: Any) -> dict[str, str]:
     extras = {
         "valid independent BOOLEAN": str(int(record.valid_independent)),
         "success BOOLEAN": str(int(record.success)),
+        "certified BOOLEAN": str(int(record.certified)),
         "collision checks INTEGER": str(record.collision_checks),
         "time in checks REAL": _fmt(record.time_in_checks_s),
         "run seed INTEGER": str(record.run_seed),

@@ -40,6 +40,9 @@ class RunRecord:
         requested_distance: the suite's requested start-goal distance [rad] (NaN for MBM).
         start_goal_distance: the query's actual L2 distance [rad].
         invalid_reason: why validation failed (empty otherwise).
+        certified: the raw path passed and its edge certificate (:mod:`tamp_cli.world.recheck.certify`)
+            shows every edge free everywhere, not only at the re-check's samples. A path whose certificate
+            finds a collision between samples fails the independent check.
     """
 
     planner: str
@@ -71,6 +74,7 @@ class RunRecord:
     requested_distance: float
     start_goal_distance: float
     invalid_reason: str = ""
+    certified: bool = False
 
     @property
     def invalid(self) -> bool:

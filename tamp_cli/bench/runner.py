@@ -255,13 +255,14 @@ class _Session:
         from ompl import geometric as og
 
         from planners.registry import set_ompl_seed
+        from tamp_cli.world.recheck.certify import certify_path
         from tamp_cli.world.recheck.validate import validate_path
 
         nan = math.nan
         raw_length = simplified_length = nan
         simplified_waypoints = 0
         simplify_time = validate_time = 0.0
-        valid = False
+        valid = certified = False
         simplified_valid: bool | None = None
         reason = ""
         if solved and raw is not None:
@@ -275,6 +276,10 @@ class _Session:
             else:
                 check = validate_path(self.world, raw)
                 valid, reason = bool(check.ok), str(check.reason)
+                if valid:
+                    certificate = certify_path(self.world, raw)
+                    valid, certified = certificate.ok, certificate.certified
+                    reason = "" if valid else certificate.summary()
             validate_time = time.perf_counter() - t0
             set_ompl_seed((self._seed + 1) % (2**31 - 1))  # a fresh, reproducible simplifier stream
             simplified = og.PathGeometric(path)
@@ -316,6 +321,7 @@ class _Session:
             requested_distance=self.exp.distance if self.exp.distance is not None else nan,
             start_goal_distance=query.distance,
             invalid_reason=reason,
+            certified=certified,
         )
 
 

@@ -53,6 +53,7 @@ def summary_cell(records: Sequence[RunRecord]) -> dict[str, Any]:
         "success_rate": len(good) / runs if runs else None,
         "exact_solutions": sum(r.solved for r in records),
         "invalid_paths": sum(r.invalid for r in records),
+        "certified_paths": sum(r.certified for r in records),
         "approximate": sum(r.approximate for r in records),
         "median_time_s": _median(times),
         "mean_time_s": _mean(times),

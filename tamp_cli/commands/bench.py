@@ -211,6 +211,7 @@ def _render(result: BenchResult) -> None:
         "med iter",
         "simpl. len",
         "invalid",
+        "certified",
     ):
         detail.add_column(name, justify="left" if name in (first, "planner") else "right", no_wrap=True)
     for g in [*groups, "all"]:
@@ -227,6 +228,7 @@ def _render(result: BenchResult) -> None:
                 _fmt(c["median_iterations"], ".0f"),
                 _fmt(c["mean_simplified_length"], ".3f"),
                 str(c["invalid_paths"]),
+                f"{c['certified_paths']}/{c['solved']}",
             )
     console.print(detail)
     db = result.written.database

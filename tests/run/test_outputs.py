@@ -75,3 +75,17 @@ def test_the_report_lists_every_allowed_collision_used(plan_run: PlanRunner) -> 
     assert all(set(e["links"]) <= gripper and e["body"] != "floor" and e["reason"] for e in entries)
     assert {"sponge may touch table1", "panda_hand, panda_leftfinger, panda_rightfinger may touch mug"} <= listed
     assert ["panda_link0", "panda_link1"] in report["allowed_collisions"]["robot_model_pairs"]
+
+
+def test_every_executed_motion_says_how_it_was_shown_free(plan_run: PlanRunner) -> None:
+    report = plan_run(PAPER_SCENARIO).json("report.json")
+    segments = [seg for action in report["actions"] for seg in action["segments"]]
+    moving = [seg for seg in segments if seg["kind"] not in ("close", "open")]
+    assert moving and all(seg["check"] is not None for seg in moving)
+    for seg in moving:
+        check = seg["check"]
+        assert check["edges"] == check["certified_edges"] + check["dense_edges"] >= 1
+        assert check["recheck_states"] > check["edges"]
+    totals = report["verification"]
+    assert totals["segments"] == len(moving) + 1  # the return home is executed but belongs to no action
+    assert totals["edges"] >= sum(seg["check"]["edges"] for seg in moving)

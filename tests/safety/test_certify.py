@@ -17,11 +17,14 @@ import pytest
 from tamp_cli.geometry import Primitive, WorldSpec
 from tamp_cli.motion.context import RECHECK_RETRIES, MotionContext, MotionSettings
 from tamp_cli.motion.ompl_query import MotionStatus
+from tamp_cli.scenario import load_scenario
+from tamp_cli.world import pb
 from tamp_cli.world.bounds import _link_points
-from tamp_cli.world.collision import CollisionChecker
+from tamp_cli.world.collision import DEFAULT_TOLERANCE_M, CollisionChecker
 from tamp_cli.world.recheck.certify import certify_path
 from tamp_cli.world.recheck.validate import first_collision, validate_path
 from tamp_cli.world.world import World
+from tests.conftest import PAPER_SCENARIO
 
 #: The arm's pose; joint 1 sweeps from -0.6 to 0.6 rad.
 BASE_Q = np.array([0.0, 0.602, 0.853, -1.224, -0.674, 3.742, 2.786])
@@ -110,3 +113,36 @@ def test_a_free_path_is_certified_without_new_samples(world: World) -> None:
     certificate = certify_path(world, np.stack([q_a, q_c, q_a]))
     assert certificate.ok and certificate.certified and len(certificate.edges) == 2
     assert certificate.summary() == "2 of 2 edges certified"
+
+
+#: Fingertips 0.09 mm into the table top (touching within the tolerance), and 1 cm further along x.
+GRAZE_A = np.array([0.37893584, 1.47303969, 0.00559281, -0.46700086, -0.00597041, 1.94180562, -0.40376167])
+GRAZE_B = np.array([0.37462753, 1.47313727, 0.00474797, -0.46700122, -0.0050705, 1.9436682, -0.4084772])
+
+
+def test_a_contact_within_the_tolerance_is_checked_densely() -> None:
+    """Where the fingers graze the table within the tolerance, no interval can be certified: it is bisected
+    until no point moves more than the tolerance between samples, and then penetrates at most 1.5 times it."""
+    with World.from_scenario(load_scenario(PAPER_SCENARIO)) as world:
+        path = np.stack([GRAZE_A, GRAZE_B])
+        assert validate_path(world, path).ok
+        depths = [d for q in path if (d := _finger_table_distance(world, q)) < 0]
+        assert len(depths) == 2 and min(depths) > -DEFAULT_TOLERANCE_M
+        certificate = certify_path(world, path)
+        assert certificate.ok and not certificate.certified and certificate.n_dense == 1
+        edge = certificate.edges[0]
+        assert edge.dense > 0 and edge.added_samples > 0
+        assert "densely checked" in certificate.summary()
+        along = [_finger_table_distance(world, GRAZE_A + (GRAZE_B - GRAZE_A) * t) for t in np.linspace(0, 1, 201)]
+        assert min(along) > -1.5 * DEFAULT_TOLERANCE_M
+
+
+def _finger_table_distance(world: World, q: np.ndarray) -> float:
+    world.set_joints(q)
+    table = world.body_id("table1")
+    points = [
+        p[pb.CONTACT_DISTANCE]
+        for link in world.gripper_links
+        for p in pybullet.getClosestPoints(world.robot, table, 0.01, linkIndexA=link, physicsClientId=world.client)
+    ]
+    return float(min(points, default=0.01))

@@ -81,7 +81,10 @@ def test_distance_changes_no_more_than_the_bound() -> None:
 
         def distances() -> tuple[list[float], list[float]]:
             to_ball = [
-                min(p[pb.CONTACT_DISTANCE] for p in pybullet.getClosestPoints(r, ball, 5.0, linkIndexA=k, physicsClientId=c))
+                min(
+                    p[pb.CONTACT_DISTANCE]
+                    for p in pybullet.getClosestPoints(r, ball, 5.0, linkIndexA=k, physicsClientId=c)
+                )
                 for k in links
             ]
             between = []
