@@ -22,6 +22,7 @@ import logging
 import math
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
@@ -125,16 +126,19 @@ class Query:
     goal_threshold: float
     pis: Any
     ptc: Any
+    is_valid: Callable[[FloatArray], bool] = lambda q: True
 
     def more_goals(self, goal_tree_size: int) -> list[FloatArray]:
-        """Newly sampled goal states, following OMPL RRTConnect's rule (sample while fewer goals than half
-        the goal tree). Returns [] for a single goal state."""
+        """Newly sampled goal states that the planner's checker accepts, following OMPL RRTConnect's rule
+        (sample while fewer goals than half the goal tree). Returns [] for a single goal state."""
         if not self.pis.haveMoreGoalStates() or self.pis.getSampledGoalsCount() >= max(1, goal_tree_size // 2):
             return []
         state = self.pis.nextGoal()
         if state is None:
             return []
         q = _state_to_array(state, self.starts.shape[1])
+        if not self.is_valid(q):
+            return []
         self.goals.append(q)
         return [q]
 
@@ -321,13 +325,18 @@ class NumpyPlanner(ob.Planner):  # type: ignore[misc]  # ompl ships no type stub
         if not starts:
             _log.error("%s: no valid start state", self.NAME)
             return self._finish(ob.PlannerStatus.INVALID_START, n0, t_check0, None)
-        first_goal = pis.nextGoal(ptc)
-        goals = [] if first_goal is None else [_state_to_array(first_goal, self._dof)]
+        # Goals are checked with the planner's own checker too, as starts are (OMPL checks both with the
+        # space information's validity checker, which need not be this one): the first valid one is used.
+        goals: list[FloatArray] = []
+        while not goals and (state := pis.nextGoal(ptc)) is not None:
+            q = _state_to_array(state, self._dof)
+            if checker.is_valid(q):
+                goals.append(q)
         if not goals:
             _log.error("%s: no valid goal state", self.NAME)
             return self._finish(ob.PlannerStatus.INVALID_GOAL, n0, t_check0, None)
         threshold = float(goal.getThreshold()) if hasattr(goal, "getThreshold") else 0.0
-        query = Query(np.asarray(starts), goals, threshold, pis, ptc)
+        query = Query(np.asarray(starts), goals, threshold, pis, ptc, checker.is_valid)
         same = np.flatnonzero(np.linalg.norm(query.starts - goals[0], axis=1) <= 1e-12)
         if same.size:  # a start is the goal: the zero-length path is valid (the start was checked)
             self._record_cost(0.0)

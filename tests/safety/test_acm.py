@@ -20,6 +20,7 @@ from tamp_cli.motion.context import MotionContext, MotionSettings
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.scenario import Scenario, load_scenario
 from tamp_cli.world.acm import GRIPPER_LINKS, Allowance, Scope, grasp, gripper_touch, held_touch
+from tamp_cli.world.checkers import CHECKER_NAMES, make_checker
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.recheck.validate import validate_path
 from tamp_cli.world.world import World
@@ -60,13 +61,19 @@ def holding(scenario: Scenario) -> Iterator[World]:
         yield world
 
 
+@pytest.mark.parametrize("checker_name", CHECKER_NAMES)
 @pytest.mark.parametrize(("label", "kind"), [("take sponge: lift", "cartesian"), ("wipe strokes", "wipe")])
 def test_an_arm_link_through_the_table_is_caught_by_all_three_checks(
-    scenario: Scenario, primitive_entries: dict[str, tuple[Allowance, ...]], holding: World, label: str, kind: str
+    scenario: Scenario,
+    primitive_entries: dict[str, tuple[Allowance, ...]],
+    holding: World,
+    label: str,
+    kind: str,
+    checker_name: str,
 ) -> None:
     entries = primitive_entries[label]
     assert entries and all(e.body == "table1" and not (e.links - GRIPPER_LINKS) for e in entries), entries
-    world, checker = holding, CollisionChecker(holding)
+    world, checker = holding, make_checker(holding, checker_name)
     assert checker.is_valid(Q_FREE)
     assert checker.colliding_pairs(Q_WRIST_IN_TABLE) == [("panda_link6", "table1")]  # the premise
     path = np.stack([Q_FREE, Q_WRIST_IN_TABLE])
@@ -79,6 +86,8 @@ def test_an_arm_link_through_the_table_is_caught_by_all_three_checks(
         assert not result.ok and result.pair is not None
         assert result.pair[0] in ARM_LINKS and result.pair[1] == "table1", result
     # 3. the execution monitor, on its own world, under the segment's entries
+    if checker_name != CHECKER_NAMES[0]:
+        return  # the monitor does not depend on the planners' checker
     with World.from_scenario(scenario) as execution:
         execution.attach("sponge", at_q=Q_GRASP)
         execution.set_joints(Q_FREE)
