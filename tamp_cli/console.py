@@ -16,7 +16,7 @@ from typing import Any
 import typer
 from rich.console import Console
 
-from tamp_cli.errors import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, TampError
+from tamp_cli.errors import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED, TampError, one_line
 
 
 def stdout() -> Console:
@@ -46,8 +46,11 @@ def _default(value: Any) -> Any:
 
 
 def abort(message: str, code: int) -> typer.Exit:
-    """Print ``error: message`` as one line on stderr and return the Exit to raise."""
-    sys.stderr.write(f"error: {message}\n")
+    """Print ``error: message`` as one line on stderr and return the Exit to raise.
+
+    Whatever the message echoes, it stays one line: non-printable characters are escaped, and it is cut.
+    """
+    sys.stderr.write(f"error: {one_line(message)}\n")
     sys.stderr.flush()
     return typer.Exit(code)
 

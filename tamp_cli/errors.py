@@ -23,12 +23,24 @@ EXIT_INTERNAL = 70
 EXIT_INTERRUPTED = 130
 
 
+#: The longest error message [characters]; longer ones are cut, saying how much was left out.
+MAX_MESSAGE_CHARS = 2000
+#: The most names an error lists (``valid: ...``).
+MAX_LISTED_NAMES = 20
+
+
 class TampError(Exception):
-    """Base class: a failure the CLI reports as one line on stderr."""
+    """Base class: a failure the CLI reports as one line on stderr.
+
+    The message is made one line here, whatever it echoes: every character that is not printable
+    (newlines, tabs, control characters, Unicode line separators) is escaped, and it is cut to
+    :data:`MAX_MESSAGE_CHARS`.
+    """
 
     exit_code: int = EXIT_BAD_INPUT
 
     def __init__(self, message: str) -> None:
+        message = one_line(message)
         super().__init__(message)
         self.message = message
 
@@ -67,5 +79,45 @@ class OutputError(TampError):
 
 
 def did_you_mean(name: str, valid: list[str] | set[str] | tuple[str, ...]) -> str:
-    """Return ``"valid: a, b, c"`` (sorted), for error messages that list the known names."""
-    return "valid: " + ", ".join(sorted(valid)) if valid else "none are defined"
+    """Return ``"valid: a, b, c"`` (sorted, at most :data:`MAX_LISTED_NAMES`), for messages that list names."""
+    if not valid:
+        return "none are defined"
+    names = sorted(valid)
+    shown = ", ".join(clip(escape(n), 60) for n in names[:MAX_LISTED_NAMES])
+    more = len(names) - MAX_LISTED_NAMES
+    return f"valid: {shown}" + (f" (and {more} more)" if more > 0 else "")
+
+
+def escape(text: str) -> str:
+    """``text`` with every non-printable character written as its Python escape (``\\n``, ``\\x07``, ``\\u2028``)."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def clip(text: str, limit: int) -> str:
+    """``text`` cut to about ``limit`` characters, saying how many were left out."""
+    if len(text) <= limit:
+        return text
+    return f"{text[: max(0, limit - 30)]}... ({len(text) - max(0, limit - 30)} more characters)"
+
+
+def echo(value: object, limit: int = 80) -> str:
+    """A user-supplied value as an error shows it: its ``repr`` (``'1e308'`` is text, ``1e+308`` a number),
+    one line, at most about ``limit`` characters. The ``repr`` of a huge value is never built in full.
+    """
+    return clip(escape(_bounded_repr(value, limit + 1)), limit)
+
+
+def one_line(message: str) -> str:
+    """An error message as one escaped line of at most :data:`MAX_MESSAGE_CHARS` characters."""
+    return clip(escape(message), MAX_MESSAGE_CHARS)
+
+
+def _bounded_repr(value: object, limit: int) -> str:
+    import reprlib
+
+    short = reprlib.Repr()
+    short.maxstring = short.maxother = short.maxlong = limit
+    short.maxlevel, short.maxlist, short.maxtuple, short.maxdict = 3, 8, 8, 8
+    return short.repr(value)

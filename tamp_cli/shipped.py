@@ -93,7 +93,7 @@ def resolve_scenario(arg: Path | str) -> Path:
         ScenarioError: neither a file nor a shipped name (with a hint when the file name is a shipped one).
     """
     path = Path(arg)
-    if path.exists():
+    if os.path.exists(path):  # unlike Path.exists, False for names the OS refuses (too long, NUL)
         return path
     text = str(arg)
     names = scenario_names()

@@ -6,6 +6,7 @@ Every error is a :class:`~tamp_cli.errors.ScenarioError` whose message starts wi
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -13,74 +14,35 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from tamp_cli.errors import ScenarioError
+from tamp_cli.errors import ScenarioError, clip, echo, escape
 from tamp_cli.scenario.checks import check_scenario
-from tamp_cli.scenario.model import Scenario
+from tamp_cli.scenario.document import read_document
+from tamp_cli.scenario.model import Scenario, ValidationContext
+from tamp_cli.scenario.startcheck import check_start
 
 
 def load_scenario(path: Path | str) -> Scenario:
     """Read, validate and check the scenario at ``path``.
 
     Raises:
-        ScenarioError: the file is missing or unreadable, is not valid YAML, violates the schema,
-            references unknown names, has cyclic ``after:`` constraints, or has impossible geometry.
+        ScenarioError: the file is missing, unreadable or not a regular file, is over a limit of
+            :mod:`~tamp_cli.scenario.limits`, is not valid YAML, violates the schema or a range,
+            references unknown names, has cyclic ``after:`` or ``rests_on:`` constraints, or has
+            impossible geometry.
     """
     path = Path(path)
-    text = _read(path)
-    root = _compose(path, text)
-    data = yaml.safe_load(text)
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{path}: expected a mapping of scenario keys at the top level")
+    document = read_document(path)
+    label, root = document.label, document.root
+    if not isinstance(document.data, dict):
+        raise ScenarioError(f"{label}: expected a mapping of scenario keys at the top level")
     try:
-        scenario = Scenario.model_validate(data)
+        scenario = Scenario.model_validate(document.data, context=ValidationContext(scenario_dir=path.parent))
     except ValidationError as exc:
-        raise ScenarioError(_describe_validation_error(path, root, exc)) from exc
-    check_scenario(scenario, lambda loc: _locate(path, root, loc))
+        raise ScenarioError(_describe_validation_error(label, root, exc)) from exc
+    locate = functools.partial(_locate, label, root)
+    check_scenario(scenario, locate)
+    check_start(scenario, locate)
     return scenario
-
-
-def _read(path: Path) -> str:
-    if not path.exists():
-        raise ScenarioError(f"{path}: no such file")
-    if path.is_dir():
-        raise ScenarioError(f"{path}: is a folder, expected a scenario YAML file")
-    try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc})") from exc
-
-
-def _compose(path: Path, text: str) -> yaml.Node | None:
-    """Parse to a node tree (for line numbers); YAML syntax errors name their line and column."""
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        problem = exc.problem or exc.context or "invalid YAML"
-        raise ScenarioError(f"{where}: YAML syntax error: {problem}") from exc
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: YAML error: {exc}") from exc
-    if root is not None:
-        _reject_duplicate_keys(path, root)
-    return root
-
-
-def _reject_duplicate_keys(path: Path, node: yaml.Node) -> None:
-    """PyYAML silently keeps the last of two equal keys; a scenario must not say a thing twice."""
-    if isinstance(node, yaml.MappingNode):
-        seen: dict[str, int] = {}
-        for key, value in node.value:
-            name = str(getattr(key, "value", ""))
-            if name in seen:
-                raise ScenarioError(
-                    f"{path}:{key.start_mark.line + 1}: duplicate key {name!r} (first given on line {seen[name]})"
-                )
-            seen[name] = key.start_mark.line + 1
-            _reject_duplicate_keys(path, value)
-    elif isinstance(node, yaml.SequenceNode):
-        for item in node.value:
-            _reject_duplicate_keys(path, item)
 
 
 def _node_at(root: yaml.Node | None, loc: Sequence[int | str]) -> yaml.Node | None:
@@ -105,18 +67,23 @@ def _key_path(loc: Sequence[int | str], root: yaml.Node | None) -> str:
     parts: list[str] = []
     node = root
     for key in loc:
-        label = str(key)
+        label = _shown_key(key)
         if isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
             node = node.value[key]
             name = _mapping_value(node, "name")
             if name:
-                label = f"{key} ({name})"
+                label = f"{key} ({_shown_key(name)})"
         elif isinstance(node, yaml.MappingNode):
             node = next((v for k, v in node.value if getattr(k, "value", None) == str(key)), None)
         else:
             node = None
         parts.append(label)
     return " -> ".join(parts) if parts else "(top level)"
+
+
+def _shown_key(key: int | str) -> str:
+    """A key or name from the file, as a key path shows it: escaped, at most 60 characters."""
+    return clip(escape(str(key)), 60)
 
 
 def _mapping_value(node: yaml.Node | None, key: str) -> str | None:
@@ -127,14 +94,14 @@ def _mapping_value(node: yaml.Node | None, key: str) -> str | None:
     return None
 
 
-def _locate(path: Path, root: yaml.Node | None, loc: Sequence[int | str]) -> str:
-    """``FILE:LINE: key path`` for a location in the scenario."""
+def _locate(label: str, root: yaml.Node | None, loc: Sequence[int | str]) -> str:
+    """``FILE:LINE: key path`` for a location in the scenario (``label`` is the file as messages show it)."""
     node = _node_at(root, loc)
     line = f":{node.start_mark.line + 1}" if node is not None else ""
-    return f"{path}{line}: {_key_path(loc, root)}"
+    return f"{label}{line}: {_key_path(loc, root)}"
 
 
-def _describe_validation_error(path: Path, root: yaml.Node | None, exc: ValidationError) -> str:
+def _describe_validation_error(label: str, root: yaml.Node | None, exc: ValidationError) -> str:
     """One line for the first schema error (and a count of the others)."""
     errors = exc.errors(include_url=False)
     first = errors[0]
@@ -143,7 +110,7 @@ def _describe_validation_error(path: Path, root: yaml.Node | None, exc: Validati
     loc = _clean_loc(first["loc"])
     message = _message(first)
     extra = f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
-    return f"{_locate(path, root, loc)}: {message}{extra}"
+    return f"{_locate(label, root, loc)}: {message}{extra}"
 
 
 def _clean_loc(loc: Sequence[int | str]) -> list[int | str]:
@@ -170,13 +137,32 @@ def _message(error: Any) -> str:
         return "required key is missing"
     if kind == "literal_error":
         expected = error.get("ctx", {}).get("expected", "")
-        return f"invalid value {error.get('input')!r}; expected {expected}"
+        return f"invalid value {echo(error.get('input'))}; expected {expected}"
     if kind == "union_tag_invalid":
         expected = error.get("ctx", {}).get("expected_tags", "")
-        return f"unknown shape kind {error.get('ctx', {}).get('tag')!r}; expected one of {expected}"
+        return f"unknown shape kind {echo(error.get('ctx', {}).get('tag'))}; expected one of {expected}"
     if kind == "union_tag_not_found":
         return "missing `kind:` (one of 'box', 'cylinder', 'urdf')"
     msg = str(error["msg"])
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
-    return f"{msg} (got {error.get('input')!r})" if "input" in error and kind != "value_error" else msg
+    if "input" not in error or kind == "value_error":
+        return msg
+    value = error.get("input")
+    return f"{msg} (got {echo(value)}{_text_number_hint(value)})"
+
+
+def _text_number_hint(value: Any) -> str:
+    """For text that reads as a number elsewhere: PyYAML takes ``1e5`` as text (YAML 1.1 wants ``1.0e5``)."""
+    if not isinstance(value, str) or len(value) > 40:
+        return ""
+    try:
+        number = float(value)
+    except ValueError:
+        return ""
+    if value.strip() != value:
+        return ""
+    mantissa, e, exponent = repr(number).partition("e")
+    if e and "." not in mantissa:
+        mantissa += ".0"  # YAML 1.1 floats need a point and a signed exponent: 1.0e+308
+    return f", which YAML reads as text; write {mantissa}{e}{exponent} for a number"

@@ -12,22 +12,44 @@ Conventions (see docs/scenario-format.md):
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+
+from tamp_cli.scenario import limits
+from tamp_cli.scenario.types import (
+    BodyLength,
+    BodySize3,
+    Coordinate,
+    Count,
+    FaultOffset,
+    Fraction,
+    JointValue,
+    Mass,
+    Name,
+    ParamName,
+    ParamValue,
+    QuatComponent,
+    Seed,
+    TableLength,
+    TableSize3,
+    Text,
+    TimeLimit,
+    UrdfScale,
+    Vec3,
+)
+from tamp_cli.scenario.urdf import resolve_urdf
 
 SCHEMA_VERSION = 1
 
-PositiveLength = Annotated[float, Field(gt=0.0, description="length [m], > 0")]
-Vec3 = tuple[float, float, float]
-Size3 = tuple[PositiveLength, PositiveLength, PositiveLength]
-Name = Annotated[
-    str,
-    Field(
-        pattern=r"^[a-z][a-z0-9_]*$",
-        description="identifier: lower-case letters, digits and '_', starting with a letter",
-    ),
-]
+
+@dataclass(frozen=True)
+class ValidationContext:
+    """What validation needs to know besides the data: the folder of the scenario file (for URDFs)."""
+
+    scenario_dir: Path | None = None
 
 
 class StrictModel(BaseModel):
@@ -40,7 +62,7 @@ class Pose(StrictModel):
     """A rigid pose in the world frame."""
 
     position_m: Vec3 = Field(description="position [m], x y z")
-    quat_xyzw: tuple[float, float, float, float] = Field(
+    quat_xyzw: tuple[QuatComponent, QuatComponent, QuatComponent, QuatComponent] = Field(
         default=(0.0, 0.0, 0.0, 1.0), description="orientation as a unit quaternion, x y z w order"
     )
 
@@ -59,7 +81,7 @@ class RobotSpec(StrictModel):
 
     model: Literal["franka_panda"] = Field(description="robot model; resolved to pybullet_data's URDF")
     base_pose: Pose = Field(description="pose of panda_link0 [m]")
-    home_joints_rad: tuple[float, float, float, float, float, float, float] = Field(
+    home_joints_rad: tuple[JointValue, JointValue, JointValue, JointValue, JointValue, JointValue, JointValue] = Field(
         default=(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
         description="home configuration of the 7 arm joints [rad]; every motion starts here",
     )
@@ -68,15 +90,15 @@ class RobotSpec(StrictModel):
 class WipeArea(StrictModel):
     """The rectangle of the table top that the sponge must cover (axis-aligned in the world frame)."""
 
-    center_xy_m: tuple[float, float] = Field(description="centre of the area [m], world x y")
-    size_xy_m: tuple[PositiveLength, PositiveLength] = Field(description="extent of the area [m], x y")
+    center_xy_m: tuple[Coordinate, Coordinate] = Field(description="centre of the area [m], world x y")
+    size_xy_m: tuple[TableLength, TableLength] = Field(description="extent of the area [m], x y")
 
 
 class TableSpec(StrictModel):
     """A table: a top slab on legs that stand on the floor."""
 
     name: Name
-    size_m: Size3 = Field(description="top slab extents [m]: length x, width y, thickness z")
+    size_m: TableSize3 = Field(description="top slab extents [m]: length x, width y, thickness z")
     pose: Pose = Field(description="centre of the top surface [m]; its z is the table height")
     wipe_area: WipeArea | None = Field(default=None, description="area to wipe; the whole top surface when omitted")
 
@@ -85,8 +107,8 @@ class BinSpec(StrictModel):
     """An open box with walls, standing on the floor or on the table."""
 
     name: Name
-    size_m: Size3 = Field(description="outer extents [m]: x, y, height z")
-    wall_thickness_m: PositiveLength = Field(default=0.01, description="wall and bottom thickness [m]")
+    size_m: BodySize3 = Field(description="outer extents [m]: x, y, height z")
+    wall_thickness_m: BodyLength = Field(default=0.01, description="wall and bottom thickness [m]")
     pose: Pose = Field(description="centre of the bin's bottom face [m]; must rest on the floor or table")
 
     @model_validator(mode="after")
@@ -100,24 +122,34 @@ class BoxShape(StrictModel):
     """A solid box."""
 
     kind: Literal["box"]
-    size_m: Size3 = Field(description="extents [m]: x, y, z")
+    size_m: BodySize3 = Field(description="extents [m]: x, y, z")
 
 
 class CylinderShape(StrictModel):
     """A solid upright cylinder (axis along the object's z)."""
 
     kind: Literal["cylinder"]
-    radius_m: PositiveLength
-    height_m: PositiveLength
+    radius_m: BodyLength
+    height_m: BodyLength
 
 
 class UrdfShape(StrictModel):
-    """A URDF shipped with pybullet_data (for example ``tray/traybox.urdf``)."""
+    """A URDF model: one shipped with pybullet_data (``tray/traybox.urdf``) or one next to the scenario file."""
 
     kind: Literal["urdf"]
-    path: str = Field(description="path relative to pybullet_data, e.g. tray/traybox.urdf")
-    scale: Annotated[float, Field(gt=0.0)] = Field(default=1.0, description="global scaling factor")
-    size_m: Size3 = Field(description="bounding box of the scaled model [m], used for placement and grasps")
+    path: Text = Field(
+        description="path relative to pybullet_data (looked up first) or to the scenario file's folder, "
+        "e.g. tray/traybox.urdf; resolved on load (an absolute path when the file is next to the scenario)"
+    )
+    scale: UrdfScale = Field(default=1.0, description="global scaling factor")
+    size_m: BodySize3 = Field(description="bounding box of the scaled model [m], used for placement and grasps")
+
+    @field_validator("path")
+    @classmethod
+    def _readable_urdf(cls, path: str, info: ValidationInfo) -> str:
+        context = info.context
+        scenario_dir = context.scenario_dir if isinstance(context, ValidationContext) else None
+        return resolve_urdf(path, scenario_dir)
 
 
 Shape = Annotated[BoxShape | CylinderShape | UrdfShape, Field(discriminator="kind")]
@@ -136,9 +168,11 @@ class ObjectSpec(StrictModel):
     name: Name
     shape: Shape
     pose: Pose = Field(description="centre of the object's bottom face [m]")
-    mass_kg: Annotated[float, Field(gt=0.0)] = Field(description="mass [kg]")
+    mass_kg: Mass = Field(description="mass [kg]")
     after: tuple[Name, ...] = Field(
-        default=(), description="objects that must be in their bins before this one may be picked"
+        default=(),
+        max_length=limits.MAX_OBJECTS,
+        description="objects that must be in their bins before this one may be picked",
     )
     rests_on: Name | None = Field(
         default=None,
@@ -151,9 +185,9 @@ class SpongeSpec(StrictModel):
     """The wiping tool: a box the robot picks up, wipes with, and puts back."""
 
     name: Name = "sponge"
-    size_m: Size3 = Field(default=(0.08, 0.05, 0.03), description="extents [m]: x, y, z")
+    size_m: BodySize3 = Field(default=(0.08, 0.05, 0.03), description="extents [m]: x, y, z")
     pose: Pose = Field(description="centre of the sponge's bottom face [m] where it waits")
-    mass_kg: Annotated[float, Field(gt=0.0)] = 0.05
+    mass_kg: Mass = 0.05
 
 
 class ToolsSpec(StrictModel):
@@ -167,7 +201,7 @@ class WipeGoal(StrictModel):
     """Goal: the table is clean, which needs a wipe with the sponge."""
 
     table: Name
-    after: tuple[Name, ...] | Literal["all"] = Field(
+    after: Annotated[tuple[Name, ...], Field(max_length=limits.MAX_OBJECTS)] | Literal["all"] = Field(
         default="all", description="objects that must be in bins before wiping; 'all' = every object"
     )
 
@@ -175,18 +209,24 @@ class WipeGoal(StrictModel):
 class GoalsSpec(StrictModel):
     """What must hold at the end."""
 
-    in_bin: dict[Name, Name] = Field(default_factory=dict, description="object name -> bin name")
+    in_bin: dict[Name, Name] = Field(
+        default_factory=dict, max_length=limits.MAX_OBJECTS, description="object name -> bin name"
+    )
     clean: WipeGoal | None = Field(default=None, description="wipe this table (omit for no wiping)")
 
 
 class PlanningSpec(StrictModel):
     """Planning settings; the CLI options of the same name override them."""
 
-    planner: str = Field(default="psbirrt", description="motion planner name (see `tamp planners`)")
-    time_limit_s: Annotated[float, Field(gt=0.0)] = Field(default=5.0, description="time limit per motion query [s]")
-    seed: Annotated[int, Field(ge=0)] = Field(default=0, description="seed of every random generator")
-    params: dict[str, float | int | bool | str] = Field(
-        default_factory=dict, description="planner settings, as for `--param NAME=VALUE`"
+    planner: Annotated[str, Field(max_length=limits.MAX_NAME_CHARS)] = Field(
+        default="psbirrt", description="motion planner name (see `tamp planners`)"
+    )
+    time_limit_s: TimeLimit = Field(default=5.0, description="time limit per motion query [s]")
+    seed: Seed = Field(default=0, description=f"seed of every random generator, 0 to {limits.MAX_SEED}")
+    params: dict[ParamName, ParamValue] = Field(
+        default_factory=dict,
+        max_length=limits.MAX_PARAMS,
+        description="planner settings, as for `--param NAME=VALUE`",
     )
 
 
@@ -195,7 +235,7 @@ class SlipFault(StrictModel):
 
     kind: Literal["slip"]
     object: Name
-    at_fraction: Annotated[float, Field(gt=0.0, lt=1.0)] = Field(
+    at_fraction: Fraction = Field(
         default=0.3, description="fraction of the transfer path (by joint-space length) at which it slips"
     )
 
@@ -205,7 +245,9 @@ class ReleaseOffsetFault(StrictModel):
 
     kind: Literal["release_offset"]
     object: Name
-    offset_m: Vec3 = Field(description="displacement of the release point [m], world x y z")
+    offset_m: tuple[FaultOffset, FaultOffset, FaultOffset] = Field(
+        description=f"displacement of the release point [m], world x y z, each within ±{limits.MAX_FAULT_OFFSET_M:g}"
+    )
 
 
 Fault = Annotated[SlipFault | ReleaseOffsetFault, Field(discriminator="kind")]
@@ -215,11 +257,9 @@ class ExpectSpec(StrictModel):
     """What the shipped test catalogue expects of this scenario (ignored by `tamp plan`)."""
 
     outcome: Literal["success", "bad_input", "no_plan"] = "success"
-    plan_length: Annotated[int, Field(ge=0)] | None = None
-    replans: Annotated[int, Field(ge=0)] | None = Field(
-        default=None, description="how many times the run must go back to the task planner"
-    )
-    message_contains: str | None = None
+    plan_length: Count | None = None
+    replans: Count | None = Field(default=None, description="how many times the run must go back to the task planner")
+    message_contains: Text | None = None
 
 
 class Scenario(StrictModel):
@@ -227,20 +267,29 @@ class Scenario(StrictModel):
 
     schema_: Literal[1] = Field(alias="schema", description="format version; must be 1")
     name: Name
-    description: str = ""
+    description: Text = ""
     robot: RobotSpec
     table: TableSpec
-    bins: tuple[BinSpec, ...] = Field(min_length=1)
-    objects: tuple[ObjectSpec, ...] = Field(default=())
+    bins: tuple[BinSpec, ...] = Field(min_length=1, max_length=limits.MAX_BINS)
+    objects: tuple[ObjectSpec, ...] = Field(default=(), max_length=limits.MAX_OBJECTS)
     tools: ToolsSpec
     goals: GoalsSpec
     planning: PlanningSpec = Field(default_factory=PlanningSpec)
     faults: tuple[Fault, ...] = Field(
-        default=(), description="faults injected during execution, each once (for testing the replanning)"
+        default=(),
+        max_length=limits.MAX_FAULTS,
+        description="faults injected during execution, each once (for testing the replanning)",
     )
     expect: ExpectSpec = Field(default_factory=ExpectSpec)
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    @field_validator("schema_", mode="before")
+    @classmethod
+    def _schema_is_the_integer_one(cls, value: Any) -> Any:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"expected the integer 1, got {value!r}"[:120])
+        return value
 
     def object_names(self) -> list[str]:
         """Names of the movable objects, in file order."""
