@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from tamp_cli.errors import DependencyCycleError, ScenarioError, UnknownNameError, did_you_mean
 from tamp_cli.scenario.model import Pose, Scenario, shape_size
+from tamp_cli.scenario.order import check_after_cycles, check_deadlocks, check_rests_on_cycles
 from tamp_cli.scenario.reserved import ENCODING_NAMES, reserved_reason
 
 Locator = Callable[[Sequence[int | str]], str]
@@ -38,10 +39,16 @@ class Box:
 
 def check_scenario(scenario: Scenario, locate: Locator) -> None:
     """Run every semantic check; raise on the first failure."""
+    from tamp_cli.scenario.feasibility import check_feasibility
+    from tamp_cli.scenario.relations import stacked_pairs
+
     _check_unique_names(scenario, locate)
     _check_references(scenario, locate)
     find_dependency_cycle(scenario, locate)
     _check_geometry(scenario, locate)
+    index = {o.name: i for i, o in enumerate(scenario.objects)}
+    check_deadlocks({o.name: list(o.after) for o in scenario.objects}, stacked_pairs(scenario), index, locate)
+    check_feasibility(scenario, locate)
 
 
 def yaw_only(pose: Pose) -> bool:
@@ -116,6 +123,11 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
                 f"{locate(['objects', i, 'rests_on'])}: {obj.rests_on!r} is not another object; "
                 f"{did_you_mean(obj.rests_on, objects - {obj.name})}"
             )
+    check_rests_on_cycles(
+        {o.name: o.rests_on for o in scenario.objects if o.rests_on is not None},
+        {o.name: i for i, o in enumerate(scenario.objects)},
+        locate,
+    )
     for obj_name, bin_name in scenario.goals.in_bin.items():
         if obj_name not in objects:
             raise UnknownNameError(
@@ -155,35 +167,8 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
 
 def find_dependency_cycle(scenario: Scenario, locate: Locator) -> None:
     """Raise :class:`DependencyCycleError` naming the cycle if ``after:`` lists form one."""
-    graph = {o.name: list(o.after) for o in scenario.objects}
     index = {o.name: i for i, o in enumerate(scenario.objects)}
-    state: dict[str, int] = {}  # 1 = on the DFS stack, 2 = done
-    stack: list[str] = []
-
-    def visit(node: str) -> list[str] | None:
-        state[node] = 1
-        stack.append(node)
-        for dep in graph.get(node, []):
-            if state.get(dep) == 1:
-                return [*stack[stack.index(dep) :], dep]
-            if dep not in state:
-                found = visit(dep)
-                if found:
-                    return found
-        stack.pop()
-        state[node] = 2
-        return None
-
-    for name in graph:
-        if name not in state:
-            cycle = visit(name)
-            if cycle:
-                # Report in "X after Y" reading order: each object comes after the next one.
-                chain = " -> ".join(cycle)
-                raise DependencyCycleError(
-                    f"{locate(['objects', index[cycle[0]], 'after'])}: `after:` constraints form a cycle "
-                    f"({chain}, read 'comes after'); remove one of these dependencies"
-                )
+    check_after_cycles({o.name: list(o.after) for o in scenario.objects}, index, locate)
 
 
 def _check_geometry(scenario: Scenario, locate: Locator) -> None:

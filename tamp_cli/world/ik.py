@@ -128,7 +128,10 @@ def solve_ik(
         raise ValueError(f"`seeds` must be >= 1; got {seeds}")
     pos = np.asarray(target_pos, dtype=float)
     quat = np.asarray(target_quat_xyzw, dtype=float)
-    quat = quat / np.linalg.norm(quat)
+    norm = float(np.linalg.norm(quat))
+    if not (np.isfinite(pos).all() and math.isfinite(norm) and norm > 1e-9):
+        raise ValueError(f"IK target must be finite with a non-zero quaternion; got {pos}, {quat}")
+    quat = quat / norm
     previous_q, previous_fingers = world.joints(), world.finger_opening_m
     home = np.array(robot.HOME_Q)
     lower, upper = checker.lower, checker.upper
@@ -221,7 +224,13 @@ def _solve_from(
 def _ik_call(
     world: World, pos: np.ndarray, quat: np.ndarray, start: np.ndarray, options: Mapping[str, object]
 ) -> np.ndarray:
-    """One ``calculateInverseKinematics`` call from ``start``; returns the 7 arm joints [rad]."""
+    """One ``calculateInverseKinematics`` call from ``start``; returns the 7 arm joints [rad].
+
+    PyBullet's solver never returns on a NaN (its Givens rotations loop), and no signal interrupts a
+    native call, so every input is checked to be finite first.
+    """
+    if not (np.isfinite(pos).all() and np.isfinite(quat).all() and np.isfinite(start).all()):
+        raise ValueError(f"inverse kinematics needs finite inputs; got target {pos}, {quat} from {start}")
     fingers = world.finger_opening_m
     world.set_joints(start)
     solution = pybullet.calculateInverseKinematics(

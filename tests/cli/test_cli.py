@@ -166,9 +166,9 @@ def test_dependency_cycle_is_named(runner: CliRunner, tmp_path: Path, paper_yaml
     assert_one_line_error(result, 2, "form a cycle (tray1 -> mug -> tray2 -> tray1")
 
 
-def test_unsolvable_task_exits_1(runner: CliRunner) -> None:
+def test_a_stacking_deadlock_is_refused_at_load(runner: CliRunner) -> None:
     result = runner.invoke(app, ["plan", str(DATA / "unsolvable_stack.yaml"), "--task-only"])
-    assert_one_line_error(result, 1, "Fast Downward found no plan (unsolvable proven)", "mug must leave tray2 first")
+    assert_one_line_error(result, 2, "objects -> 1 (tray2): no order can pick these objects (tray2 -> mug -> tray2")
 
 
 def test_tamp_debug_shows_the_exception(runner: CliRunner, tmp_path: Path) -> None:

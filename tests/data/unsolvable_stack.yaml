@@ -1,5 +1,6 @@
 # Test data: the mug stands on tray2 but must come after tray2, so no order exists.
-# Fast Downward proves the task unsolvable; `tamp plan` exits with 1.
+# The loader refuses it as a deadlock (exit 2); built without the load checks, Fast Downward proves the
+# task unsolvable.
 schema: 1
 name: stack_conflict
 description: Mug stacked on tray2 but ordered after it.

@@ -40,7 +40,7 @@ CASES = [
         "size_m: [0.3, 0.3, 0.14]",
         "size_m: [0.3, -0.3, 0.14]",
         ScenarioError,
-        "bins -> 0 (bin1) -> size_m -> 1: Input should be greater than 0",
+        "bins -> 0 (bin1) -> size_m -> 1: Input should be greater than or equal to 0.001 (got -0.3)",
     ),
     ("[0.4, 0.2, 0.6]}", "[0.4, 0.2, 0.7]}", ScenarioError, "'mug' is not resting on anything"),
     (
@@ -99,8 +99,19 @@ def test_duplicate_keys_are_rejected(tmp_path: Path) -> None:
 
 
 def test_an_object_stacked_on_a_tray_is_accepted_and_recorded(tmp_path: Path) -> None:
-    scenario = load_variant(tmp_path, "[0.4, 0.2, 0.6]}", "[0.55, 0.07, 0.64]}")
-    assert stacked_pairs(scenario) == {("tray2", "mug")}
+    path = tmp_path / "variant.yaml"
+    text = PAPER_SCENARIO.read_text().replace("[0.4, 0.2, 0.6]}", "[0.55, 0.07, 0.64]}")
+    path.write_text(text.replace("    after: [tray2]\n", ""))  # the mug on tray2 cannot also come after it
+    assert stacked_pairs(load_scenario(path)) == {("tray2", "mug")}
+
+
+def test_a_stacked_object_that_must_come_after_what_it_stands_on_is_a_deadlock(tmp_path: Path) -> None:
+    with pytest.raises(DependencyCycleError) as info:
+        load_variant(tmp_path, "[0.4, 0.2, 0.6]}", "[0.55, 0.07, 0.64]}")
+    assert (
+        "no order can pick these objects (tray2 -> mug -> tray2, read 'waits for': mug rests on tray2; mug comes after tray2)"
+        in str(info.value)
+    )
 
 
 def test_a_top_level_list_is_rejected(tmp_path: Path) -> None:

@@ -8,9 +8,11 @@ from importlib.resources import files
 from pathlib import Path
 
 import pytest
+import yaml
 
 from tamp_cli.errors import NoPlanError
 from tamp_cli.scenario import load_scenario
+from tamp_cli.scenario.model import Scenario
 from tamp_cli.task import TaskFacts, build_problem, solve_task, write_pddl
 from tests.conftest import DATA, PAPER_PLAN, PAPER_SCENARIO
 
@@ -91,9 +93,11 @@ def test_a_blocker_is_cleared_first() -> None:
         solve_task(scenario, TaskFacts(blocked=frozenset({("tray1", "mug")})))
 
 
-def test_stacked_objects_that_conflict_with_after_are_unsolvable() -> None:
-    with pytest.raises(NoPlanError, match="unsolvable"):
-        solve_task(load_scenario(DATA / "unsolvable_stack.yaml"))
+def test_fast_downward_proves_a_stacking_deadlock_unsolvable() -> None:
+    # load_scenario refuses this file; built without the load checks, the task planner must agree.
+    scenario = Scenario.model_validate(yaml.safe_load((DATA / "unsolvable_stack.yaml").read_text()))
+    with pytest.raises(NoPlanError, match=r"found no plan \(unsolvable proven\).*mug must leave tray2 first"):
+        solve_task(scenario)
 
 
 def test_generated_thirty_object_chain_plans() -> None:
