@@ -19,6 +19,7 @@ from tamp_cli.bench.spec import BenchConfig, Experiment, PlannerSpec
 from tamp_cli.bench.suites import mbm_experiments, table_experiments
 from tamp_cli.bench.summary import summarize
 from tamp_cli.errors import InputError
+from tamp_cli.scenario.limits import MAX_TIME_LIMIT_S
 
 __all__ = ["BenchHooks", "BenchResult", "default_out_dir", "plan_bench", "run_bench"]
 
@@ -66,20 +67,28 @@ def default_out_dir(suite: str, now: datetime.datetime | None = None) -> Path:
     return Path("bench-out") / f"{suite}-{stamp}"
 
 
+#: Upper bounds of the options, so that no value asks for more than a machine can give.
+MAX_TRIALS = 100_000
+MAX_WORKERS = 256
+MAX_ITERATIONS = 1_000_000_000
+
+
 def _validate(config: BenchConfig, simplify: str) -> None:
-    if config.trials < 1:
-        raise InputError(f"--trials must be >= 1, got {config.trials}")
-    if config.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {config.workers}")
+    if not 1 <= config.trials <= MAX_TRIALS:
+        raise InputError(f"--trials must be within 1..{MAX_TRIALS}, got {config.trials}")
+    if not 1 <= config.workers <= MAX_WORKERS:
+        raise InputError(f"--workers must be within 1..{MAX_WORKERS}, got {config.workers}")
     budget = config.budget
-    if not (math.isfinite(budget.time_limit_s) and budget.time_limit_s > 0):
-        raise InputError(f"--time-limit must be > 0 s, got {budget.time_limit_s:g}")
-    if budget.max_iterations is not None and budget.max_iterations < 1:
-        raise InputError(f"--max-iter must be >= 1, got {budget.max_iterations}")
+    if not (math.isfinite(budget.time_limit_s) and 0 < budget.time_limit_s <= MAX_TIME_LIMIT_S):
+        raise InputError(f"--time-limit must be > 0 and <= {MAX_TIME_LIMIT_S:g} s, got {budget.time_limit_s:g}")
+    if budget.max_iterations is not None and not 1 <= budget.max_iterations <= MAX_ITERATIONS:
+        raise InputError(f"--max-iter must be within 1..{MAX_ITERATIONS}, got {budget.max_iterations}")
     if config.suite not in ("table", "mbm"):
         raise InputError(f"--suite {config.suite!r}: valid: mbm, table")
     if config.suite == "table" and not config.distances:
         raise InputError("--distances: give at least one distance")
+    if len(config.distances) > MAX_TRIALS:
+        raise InputError(f"--distances: at most {MAX_TRIALS} distances")
     if config.max_problems is not None and config.max_problems < 1:
         raise InputError(f"--problems must be >= 1, got {config.max_problems}")
     if simplify not in SIMPLIFY_MODES:

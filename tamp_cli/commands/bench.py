@@ -9,6 +9,7 @@ import typer
 
 from tamp_cli.console import cli_errors, print_json, stderr, stdout
 from tamp_cli.errors import EXIT_INTERRUPTED, InputError
+from tamp_cli.scenario.limits import check_seed
 from tamp_cli.world.checkers import DEFAULT_CHECKER, check_checker_name
 
 if TYPE_CHECKING:
@@ -108,6 +109,7 @@ def bench_command(
             raise InputError(f"--suite {suite!r}: valid: mbm, table")
         if path is not None and suite != "mbm":
             raise InputError(f"{path}: a PATH argument is only used with --suite mbm (use --scenario FILE)")
+        check_seed(seed)
         iterations = _SUITE_MAX_ITER[suite] if max_iter is None else (max_iter or None)
         config_kwargs: dict[str, Any] = {}
         parsed = _distances(distances)

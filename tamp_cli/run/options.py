@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tamp_cli.scenario.limits import check_seed, check_time_limit
 from tamp_cli.scenario.model import Scenario
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
@@ -48,13 +49,17 @@ class RunOptions:
         params: dict[str, Any] | None = None,
         **rest: Any,
     ) -> RunOptions:
-        """Scenario settings, overridden by every option that is not None; ``params`` are merged."""
+        """Scenario settings, overridden by every option that is not None; ``params`` are merged.
+
+        Raises:
+            InputError: ``seed`` or ``time_limit_s`` is outside its documented range.
+        """
         p = scenario.planning
         merged = dict(p.params) | dict(params or {})
         return cls(
             planner=planner if planner is not None else p.planner,
-            time_limit_s=time_limit_s if time_limit_s is not None else p.time_limit_s,
-            seed=seed if seed is not None else p.seed,
+            time_limit_s=check_time_limit(time_limit_s) if time_limit_s is not None else p.time_limit_s,
+            seed=check_seed(seed) if seed is not None else p.seed,
             params=merged,
             **{k: v for k, v in rest.items() if v is not None},
         )
