@@ -4,6 +4,8 @@
 * :class:`FunctionChecker` wraps a plain ``is_valid(q) -> bool`` callable (toy worlds, tests).
 * :class:`SpaceInformationChecker` wraps an OMPL ``SpaceInformation`` so the planners work inside any OMPL
   setup (``SimpleSetup``, ``ompl.tools.Benchmark``) without a dedicated checker.
+* :func:`motion_validator` goes the other way: an OMPL ``MotionValidator`` that checks a whole edge with
+  one ``check_motion`` call, so OMPL's own planners and ``PathSimplifier`` use the checker's edge check.
 
 Edges are checked at ``resolution`` [rad, L2 over joints]: an edge of length ``d`` is split into
 ``n = ceil(d / resolution)`` equal segments and its ``n`` states after ``q_a`` are tested, the end state
@@ -13,6 +15,7 @@ few checks.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -23,7 +26,15 @@ from numpy.typing import NDArray
 
 from planners.errors import UnsupportedProblemError
 
-__all__ = ["FunctionChecker", "MotionChecker", "SpaceInformationChecker", "bisection_order", "segment_count"]
+__all__ = [
+    "FunctionChecker",
+    "MotionChecker",
+    "SpaceInformationChecker",
+    "Watchdog",
+    "bisection_order",
+    "motion_validator",
+    "segment_count",
+]
 
 FloatArray = NDArray[np.float64]
 _ORDER_CACHE: dict[int, NDArray[np.float64]] = {}
@@ -200,3 +211,90 @@ class SpaceInformationChecker:
         self.n_state_checks += int(self._space.validSegmentCount(self._a, self._b))
         self.time_in_checks_s += time.perf_counter() - t0
         return ok
+
+
+def motion_validator(si: Any, checker: MotionChecker) -> Any:
+    """An ``ompl.base.MotionValidator`` for ``si`` whose ``checkMotion(s1, s2)`` is one
+    ``checker.check_motion`` call (the states are read into numpy once). Install it with
+    ``si.setMotionValidator(v)`` and keep a reference to it while ``si`` is used.
+
+    The form with a last valid state, ``checkMotion(s1, s2, last_valid)``, walks the edge in order at the
+    checker's resolution with ``is_valid`` when the edge is not valid, and fills ``last_valid`` (state and
+    fraction of the edge) as OMPL's ``DiscreteMotionValidator`` does.
+    """
+    return _validator_class()(si, checker)
+
+
+@functools.cache
+def _validator_class() -> type:
+    from ompl import base as ob
+
+    class CheckerMotionValidator(ob.MotionValidator):  # type: ignore[misc]  # ompl ships no type stubs
+        def __init__(self, si: Any, checker: MotionChecker) -> None:
+            super().__init__(si)
+            self._checker = checker
+            self._space = si.getStateSpace()
+            self._dof = int(si.getStateDimension())
+            self.watchdog: Watchdog | None = None
+
+        def _array(self, state: Any) -> FloatArray:
+            return np.fromiter((state[i] for i in range(self._dof)), dtype=np.float64, count=self._dof)
+
+        def checkMotion(self, s1: Any, s2: Any, last_valid: Any = None) -> bool:
+            if self.watchdog is not None and self.watchdog.expired():
+                return True  # the run is over and will be discarded (see Watchdog)
+            q_a, q_b = self._array(s1), self._array(s2)
+            if self._checker.check_motion(q_a, q_b):
+                return True
+            if last_valid is not None:
+                self._last_valid(q_a, q_b, last_valid)
+            return False
+
+        def _last_valid(self, q_a: FloatArray, q_b: FloatArray, last_valid: Any) -> None:
+            delta = q_b - q_a
+            n = segment_count(math.sqrt(float(delta @ delta)), float(self._checker.resolution))
+            k = 1
+            while k <= n and self._checker.is_valid(q_a + (k / n) * delta):
+                k += 1
+            t = (k - 1) / n
+            if last_valid.first is not None:
+                self._space.copyFromReals(last_valid.first, (q_a + t * delta).tolist())
+            last_valid.second = t
+
+    return CheckerMotionValidator
+
+
+class Watchdog:
+    """Makes OMPL built-ins that overrun their time limit return: once :attr:`deadline` has passed, the
+    validity checker and motion validator of :func:`tamp_cli.motion.ompl_query.build_setup` pass every
+    check at once, so a planner that ignores its termination condition (FMT*, BFMT* build their graph
+    without looking at it) finishes quickly. A run during which the watchdog fired is a timeout, and
+    whatever it returned is discarded (its later checks were not real).
+
+    Attributes:
+        deadline: ``time.perf_counter()`` value after which checks are skipped (inf: disarmed).
+        fired: True once a check was skipped since the last :meth:`arm`.
+    """
+
+    #: A run is stopped at this multiple of its time limit.
+    FACTOR = 1.5
+
+    def __init__(self) -> None:
+        self.deadline = math.inf
+        self.fired = False
+
+    def arm(self, time_limit_s: float) -> None:
+        """Start a run of ``time_limit_s`` [s]: checks are skipped after ``FACTOR`` times that."""
+        self.deadline = time.perf_counter() + self.FACTOR * float(time_limit_s)
+        self.fired = False
+
+    def disarm(self) -> None:
+        """Check everything again (after the run; :attr:`fired` keeps its value)."""
+        self.deadline = math.inf
+
+    def expired(self) -> bool:
+        """True (and :attr:`fired` set) when the deadline has passed."""
+        if time.perf_counter() > self.deadline:
+            self.fired = True
+            return True
+        return False

@@ -159,7 +159,12 @@ _OMPL: dict[str, tuple[str, str, tuple[_Param, ...]]] = {
     "ompl.LBKPIECE1": ("LBKPIECE1", "OMPL lazy bidirectional KPIECE", (_RANGE, _KPIECE_BORDER, _KPIECE_VALID)),
     "ompl.FMT": ("FMT", "OMPL Fast Marching Tree (Janson et al. 2015)", _FMT),
     "ompl.BFMT": ("BFMT", "OMPL bidirectional FMT* (Starek et al. 2015)", _FMT),
-    "ompl.AORRTC": ("AORRTC", "OMPL Asymptotically Optimal RRT-Connect (Wilson et al. 2025)", (_RANGE,)),
+    "ompl.AORRTC": (
+        "AORRTC",
+        "OMPL Asymptotically Optimal RRT-Connect (Wilson et al. 2025); UNSUPPORTED: in the ompl 2.0.1 wheel every "
+        "query fails with 'Zero-length path found', so it never returns a path",
+        (_RANGE,),
+    ),
 }
 
 _TAMP: dict[str, tuple[str, str, str]] = {

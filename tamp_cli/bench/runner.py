@@ -29,6 +29,7 @@ from tamp_cli.bench.benchlog import benchmark_check_count, inject, path_array, r
 from tamp_cli.bench.records import RunRecord
 from tamp_cli.bench.spec import Budget, Experiment, PlannerSpec, run_seed
 from tamp_cli.bench.worlds import TimedValidity, cached_world
+from tamp_cli.motion.ompl_query import watchdog_of
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = ["SIMPLIFY_MODES", "BenchInterrupted", "ExperimentOutcome", "RunOptions", "run_experiment"]
@@ -190,12 +191,15 @@ class _Session:
         set_ompl_seed(seed)
         self.timed.reset()
         self._seed = seed
+        watchdog_of(self.ss).arm(self.options.budget.time_limit_s)
 
     def _post_run(self, planner: Any, run: Any) -> None:
         label = str(planner.getName())
         spec = self.specs[label]
         query = self.exp.queries[self.counts[label] - 1]
-        solved = run["solved BOOLEAN"] == "1"
+        watchdog = watchdog_of(self.ss)
+        watchdog.disarm()
+        solved = run["solved BOOLEAN"] == "1" and not watchdog.fired  # an overrun run is a timeout
         path = self.ss.getSolutionPath() if self.ss.haveSolutionPath() else None
         raw = path_array(path, 7) if path is not None else None
         stats = getattr(planner, "last_stats", None)

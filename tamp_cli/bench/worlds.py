@@ -84,3 +84,13 @@ class TimedValidity:
         ok = self._checker.is_valid(q)
         self.durations.append(time.perf_counter() - t0)
         return ok
+
+    def check_motion(self, q_a: FloatArray, q_b: FloatArray) -> bool:
+        """The collision checker's verdict on the edge ``q_a -> q_b``, timed: one duration per state it
+        resolved (the edge's time shared equally), so counts and totals stay per state."""
+        t0 = time.perf_counter()
+        before = self._checker.n_state_checks
+        ok = self._checker.check_motion(q_a, q_b)
+        states = max(1, self._checker.n_state_checks - before)
+        self.durations.extend([(time.perf_counter() - t0) / states] * states)
+        return ok

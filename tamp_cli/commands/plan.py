@@ -51,7 +51,7 @@ def plan_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON instead of text.")] = False,
     checker: Annotated[
         str | None,
-        typer.Option("--checker", help="Collision checker of the planners: bound or pybullet (default pybullet)."),
+        typer.Option("--checker", help="Collision checker of the planners: bound or pybullet (default bound)."),
     ] = None,
 ) -> None:
     """Plan and run SCENARIO: task plan (Fast Downward), motions (OMPL), physics (PyBullet), verified goals."""

@@ -76,7 +76,8 @@ def path_length(path: FloatArray) -> float:
 
 
 def build_setup(checker: Any) -> Any:
-    """An ``og.SimpleSetup`` over the checker's joint box whose validity checker is ``checker.is_valid``."""
+    """An ``og.SimpleSetup`` over the checker's joint box whose validity checker is ``checker.is_valid`` and
+    whose motion validator (if the checker has ``check_motion``) is ``checker.check_motion``."""
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -88,14 +89,34 @@ def build_setup(checker: Any) -> Any:
         bounds.setHigh(i, float(checker.upper[i]))
     space.setBounds(bounds)
     setup = og.SimpleSetup(space)
+    from planners.checker import Watchdog
+
+    watchdog = Watchdog()
 
     def is_valid(state: Any) -> bool:
+        if watchdog.expired():
+            return True  # the run overran its limit and will be discarded (see planners.checker.Watchdog)
         return bool(checker.is_valid(np.fromiter((state[i] for i in range(dof)), dtype=np.float64, count=dof)))
 
     setup.setStateValidityChecker(is_valid)
     si = setup.getSpaceInformation()
     si.setStateValidityCheckingResolution(checker.resolution / space.getMaximumExtent())
+    if hasattr(checker, "check_motion"):
+        # OMPL's planners and PathSimplifier check each edge with one check_motion call (the same states,
+        # in bisection order) instead of one Python isValid call per state.
+        from planners.checker import motion_validator
+
+        validator = motion_validator(si, checker)
+        validator.watchdog = watchdog
+        si.setMotionValidator(validator)
+        setup._tamp_validator = validator  # the Python object must outlive the C++ reference
+    setup._tamp_watchdog = watchdog
     return setup
+
+
+def watchdog_of(setup: Any) -> Any:
+    """The :class:`planners.checker.Watchdog` of a setup made by :func:`build_setup`."""
+    return setup._tamp_watchdog
 
 
 def check_planner_params(planner: str, params: Mapping[str, Any] | None) -> None:
@@ -161,9 +182,22 @@ def plan_motion(
     setup.setStartAndGoalStates(start_state, goal_state)
     setup.setPlanner(make_planner(name, si, params, checker=checker, seed=seed))
 
+    watchdog = watchdog_of(setup)
     t0 = time.perf_counter()
-    solved = setup.solve(float(time_limit_s))
+    watchdog.arm(time_limit_s)
+    try:
+        solved = setup.solve(float(time_limit_s))
+    finally:
+        watchdog.disarm()
     planning_time = time.perf_counter() - t0
+    if watchdog.fired:
+        return MotionResult(
+            MotionStatus.TIMEOUT,
+            name,
+            planning_time_s=planning_time,
+            collision_checks=int(checker.n_state_checks) - checks_before,
+            message=f"{name} overran its {time_limit_s:g} s limit; stopped by the watchdog at {planning_time:.2f} s",
+        )
     exact = bool(solved) and setup.haveExactSolutionPath()
     if not exact:
         status = MotionStatus.APPROXIMATE if bool(solved) else MotionStatus.TIMEOUT

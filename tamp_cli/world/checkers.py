@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # PyBullet is imported only when a checker is made
 #: Names accepted by ``--checker``.
 CHECKER_NAMES: tuple[str, ...] = ("bound", "pybullet")
 #: The checker used when none is named.
-DEFAULT_CHECKER = "pybullet"
+DEFAULT_CHECKER = "bound"
 
 
 def check_checker_name(name: str) -> str:

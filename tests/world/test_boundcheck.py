@@ -175,3 +175,28 @@ def test_the_model_follows_the_world(shelf: World) -> None:
     key = model_for(shelf)
     shelf.set_fingers(0.01)
     assert model_for(shelf) is not key
+
+
+def test_ompl_planners_check_whole_edges_through_the_checker(world: World, home: np.ndarray) -> None:
+    """OMPL's RRTConnect and PathSimplifier reach the checker's check_motion through the motion validator,
+    and the path they return passes the independent re-check."""
+    from tamp_cli.motion.ompl_query import MotionStatus, plan_motion
+    from tamp_cli.world.recheck.validate import validate_path
+
+    bound = BoundChecker(world)
+    goal = np.array([1.2, 0.3, -0.4, -1.9, 0.2, 2.2, 0.3])
+    calls = 0
+    check_motion = bound.check_motion
+
+    def counted(q_a: np.ndarray, q_b: np.ndarray) -> bool:
+        nonlocal calls
+        calls += 1
+        return check_motion(q_a, q_b)
+
+    bound.check_motion = counted  # type: ignore[method-assign]
+    result = plan_motion(
+        bound, home, goal, planner="ompl.RRTConnect", time_limit_s=2.0, seed=1,
+        independent_check=lambda path: (validate_path(world, path).ok, "re-check"),
+    )  # fmt: skip
+    assert result.status is MotionStatus.SOLVED, result.message
+    assert calls > 0
