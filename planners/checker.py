@@ -218,7 +218,9 @@ def motion_validator(si: Any, checker: MotionChecker) -> Any:
     ``checker.check_motion`` call (the states are read into numpy once). Install it with
     ``si.setMotionValidator(v)`` and keep a reference to it while ``si`` is used.
 
-    The form with a last valid state, ``checkMotion(s1, s2, last_valid)``, walks the edge in order at the
+    When the space's valid segment count factor is not 1 (``ompl.tools.Benchmark``'s strict path check), the
+    edge is checked state by state with ``is_valid`` at that finer spacing instead. The form with a last
+    valid state, ``checkMotion(s1, s2, last_valid)``, walks the edge in order at the
     checker's resolution with ``is_valid`` when the edge is not valid, and fills ``last_valid`` (state and
     fraction of the edge) as OMPL's ``DiscreteMotionValidator`` does.
     """
@@ -244,11 +246,24 @@ def _validator_class() -> type:
             if self.watchdog is not None and self.watchdog.expired():
                 return True  # the run is over and will be discarded (see Watchdog)
             q_a, q_b = self._array(s1), self._array(s2)
-            if self._checker.check_motion(q_a, q_b):
+            if int(self._space.getValidSegmentCountFactor()) != 1:
+                # A finer check was asked for (Benchmark's strict path check): state by state.
+                if self._finer(s1, s2, q_a, q_b):
+                    return True
+            elif self._checker.check_motion(q_a, q_b):
                 return True
             if last_valid is not None:
                 self._last_valid(q_a, q_b, last_valid)
             return False
+
+        def _finer(self, s1: Any, s2: Any, q_a: FloatArray, q_b: FloatArray) -> bool:
+            """The edge at the space's (finer) segment count, state by state, the end state first."""
+            n = int(self._space.validSegmentCount(s1, s2))
+            delta = q_b - q_a
+            for f in bisection_order(n).tolist():
+                if not self._checker.is_valid(q_b if f == 1.0 else q_a + f * delta):
+                    return False
+            return True
 
         def _last_valid(self, q_a: FloatArray, q_b: FloatArray, last_valid: Any) -> None:
             delta = q_b - q_a
