@@ -111,6 +111,14 @@ _FMT = (
     _p("free_space_volume", "setFreeSpaceVolume", float, 1.0, 1000000.0, "free-space volume estimate"),
 )
 
+#: Built-ins that cannot honour a time limit, and why (shown by ``tamp planners``). The watchdog of
+#: :func:`tamp_cli.motion.ompl_query.plan_motion` and of the benchmark still ends their runs and records any
+#: run past 1.5x its limit as a timeout.
+LIMIT_OVERRUNS: dict[str, str] = {
+    "ompl.SORRTstar": "may overrun its time limit by up to about 2x: its ordered sampling draws and sorts "
+    "batches without looking at the clock",
+}
+
 # Built-ins whose setters and destructor segfault until setup() ran (ompl 2.0.1): make_planner calls setup()
 # right after construction (it needs no problem definition; SimpleSetup later completes it).
 _SETUP_FIRST = frozenset({"ompl.AORRTC"})
@@ -223,6 +231,8 @@ def list_planners() -> list[PlannerInfo]:
         out.append(PlannerInfo(name, "tamp", _TAMP[name][2], tuple(settings_cls.describe())))
     for name in sorted(_OMPL):
         _, desc, params = _OMPL[name]
+        if name in LIMIT_OVERRUNS:
+            desc = f"{desc}; {LIMIT_OVERRUNS[name]}"
         out.append(PlannerInfo(name, "ompl", desc, tuple(_ompl_param_info(p) for p in params)))
     return out
 

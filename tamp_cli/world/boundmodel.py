@@ -34,7 +34,7 @@ from tamp_cli.world.covers import (
 )
 from tamp_cli.world.kernels import GJK_SCRATCH, KIND_BOX, KIND_CYLINDER, KIND_HULL, KIND_POINT, KIND_SEGMENT
 from tamp_cli.world.kinematics import Kinematics
-from tamp_cli.world.world import World
+from tamp_cli.world.world import Attachment, World
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -176,35 +176,83 @@ def _reach(kin: Kinematics, frame: int) -> dict[int, float]:
     return out
 
 
+Part = tuple[str, int, int, int, Balls, list[Hull]]  # name, body, link, frame, covering balls, hulls
+# Per world: the robot's parts (per finger opening and cell), the held object's (per attachment and cell),
+# the calibrated kinematics (per finger opening and frames). What they are built from never changes
+# otherwise, so rebuilding a model after an ACM or obstacle change costs only the obstacles and tests.
+_PART_CACHE: weakref.WeakKeyDictionary[World, dict[tuple[object, ...], tuple[list[Part], bool]]] = (
+    weakref.WeakKeyDictionary()
+)
+_KIN_CACHE: weakref.WeakKeyDictionary[World, dict[tuple[object, ...], Kinematics]] = weakref.WeakKeyDictionary()
+
+
+def _robot_parts(world: World, cell_m: float) -> tuple[list[Part], bool]:
+    """The robot's links as parts, and whether every link could be bounded."""
+    cache = _PART_CACHE.setdefault(world, {})
+    key = ("robot", world.finger_opening_m, cell_m)
+    if key not in cache:
+        r = world.robot
+        parts: list[Part] = []
+        bounded = True
+        for link in world.geometric_links:
+            balls = link_balls(world, link, cell_m)
+            hulls = link_hulls(world, r, link)
+            if balls is None or hulls is None:
+                bounded = False
+                continue
+            pose = inertial_in_link(world, r, link)
+            hulls = [Hull(transform(pose[0], pose[1], h.points), h.grow) for h in hulls]
+            parts.append((world.link_names[link], r, link, link + 1, balls, hulls))
+        cache[key] = (parts, bounded)
+    return cache[key]
+
+
+def _held_parts(world: World, held: Attachment, cell_m: float) -> tuple[list[Part], bool]:
+    """The held object's links as parts (in the hand frame), and whether each could be bounded."""
+    cache = _PART_CACHE.setdefault(world, {})
+    key = ("held", held, cell_m)
+    if key not in cache:
+        parts: list[Part] = []
+        bounded = True
+        for link, balls in held_balls(world, cell_m):
+            if balls is None:
+                bounded = False
+                continue
+            parts.append((f"{held.name}:{link}", held.body, link, world.hand_link + 1, balls, _held_hulls(world, link)))
+        if pybullet.getNumJoints(held.body, physicsClientId=world.client) == 0:
+            cache[key] = (parts, bounded)  # links that could move relative to each other: not cached
+        return parts, bounded
+    return cache[key]
+
+
+def _kinematics(world: World, frames: tuple[int, ...]) -> Kinematics:
+    """The calibrated kinematics of these frames (the arm is moved during calibration, then restored)."""
+    cache = _KIN_CACHE.setdefault(world, {})
+    key = (world.finger_opening_m, frames)
+    if key not in cache:
+        previous = world.joints()
+        kin = Kinematics(world, frames)
+        try:
+            kin.calibrate(previous)
+        finally:
+            world.set_joints(previous)
+        cache[key] = kin
+    return cache[key]
+
+
 def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
     """The bound model of ``world`` as it is now (the arm is moved during calibration, then restored)."""
     r = world.robot
     held = world.attached
     skip = world.acm.exempt_pairs()
-    parts: list[tuple[str, int, int, int, Balls, list[Hull]]] = []  # name, body, link, frame, balls, hulls
-    bounded = True
-    for link in world.geometric_links:
-        balls = link_balls(world, link, cell_m)
-        hulls = link_hulls(world, r, link)
-        if balls is None or hulls is None:
-            bounded = False
-            continue
-        pose = inertial_in_link(world, r, link)
-        hulls = [Hull(transform(pose[0], pose[1], h.points), h.grow) for h in hulls]
-        parts.append((world.link_names[link], r, link, link + 1, balls, hulls))
+    robot_parts, bounded = _robot_parts(world, cell_m)
+    parts = list(robot_parts)
     if held is not None:
-        for link, balls_h in held_balls(world, cell_m):
-            if balls_h is None:
-                bounded = False
-                continue
-            hulls = _held_hulls(world, link)
-            parts.append((f"{held.name}:{link}", held.body, link, world.hand_link + 1, balls_h, hulls))
-    previous = world.joints()
-    kin = Kinematics(world, sorted({p[3] for p in parts}))
-    try:
-        ok = kin.calibrate(previous) and bounded and all(step[2] >= -1 for step in kin.steps)
-    finally:
-        world.set_joints(previous)
+        held_parts, held_bounded = _held_parts(world, held, cell_m)
+        parts += held_parts
+        bounded = bounded and held_bounded
+    kin = _kinematics(world, tuple(sorted({p[3] for p in parts})))
+    ok = kin.ok and bounded and all(step[2] >= -1 for step in kin.steps)
     pieces = _Pieces([], [], [], [])
     part_i, part_f, part_r, ball_rows = [], [], [], []
     n_balls = 0

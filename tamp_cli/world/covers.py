@@ -214,11 +214,13 @@ def link_hulls(world: World, body: int, link: int) -> list[Hull] | None:
 
 
 def cover_hulls(hulls: list[Hull], pose: tuple[tuple[float, ...], tuple[float, ...]], cell_m: float) -> Balls:
-    """Balls covering every hull, mapped by ``pose`` (position, quaternion) into the target frame."""
+    """Balls covering every hull, mapped by ``pose`` (position, quaternion) into the target frame (covered in
+    the hull's own frame and then moved: a rigid motion keeps a ball a ball, and the cover is cached per
+    shape whatever the pose, e.g. for every grasp of the same object)."""
     centres, radii = [], []
     for hull in hulls:
-        balls = cover_hull(Hull(transform(pose[0], pose[1], hull.points), hull.grow), cell_m)
-        centres.append(balls.centre)
+        balls = cover_hull(hull, cell_m)
+        centres.append(transform(pose[0], pose[1], balls.centre))
         radii.append(balls.radius)
     if not centres:
         return Balls.empty()
