@@ -200,3 +200,26 @@ def test_ompl_planners_check_whole_edges_through_the_checker(world: World, home:
     )  # fmt: skip
     assert result.status is MotionStatus.SOLVED, result.message
     assert calls > 0
+
+
+def test_the_motion_bound_never_clears_a_colliding_state(shelf: World) -> None:
+    """From random states, the kernel's proven radius along a random direction: the farthest states it
+    covers, on both sides, are free for PyBullet (every tested pair measured)."""
+    from tamp_cli.world.statekernels import state_radius
+
+    model = model_for(shelf)
+    reference = CollisionChecker(shelf)
+    rng = np.random.default_rng(9)
+    checked = 0
+    for q in rng.uniform(shelf.lower, shelf.upper, (400, 7)):
+        d = rng.normal(size=7)
+        step = 0.01 * d / np.linalg.norm(d)
+        r = state_radius(q, np.abs(step), 200, 0, False, 1e-5, *model.args, *model.scratch)
+        if r <= 0:
+            continue
+        for k in (r, -r):
+            end = np.clip(q + k * step, shelf.lower, shelf.upper)
+            if np.array_equal(end, q + k * step):
+                checked += 1
+                assert reference.is_valid(end), (q, k, r)
+    assert checked > 200
