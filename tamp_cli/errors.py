@@ -62,6 +62,10 @@ class UnknownNameError(InputError):
     """A name (planner, object, bin, parameter) does not exist; the message lists the valid ones."""
 
 
+class UnknownReferenceError(ScenarioError, UnknownNameError):
+    """A scenario refers to an object, bin or table it does not define."""
+
+
 class DependencyCycleError(ScenarioError):
     """The scenario's ``after:`` constraints form a cycle."""
 

@@ -10,7 +10,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from tamp_cli.errors import DependencyCycleError, ScenarioError, UnknownNameError, did_you_mean
+from tamp_cli.errors import DependencyCycleError, ScenarioError, UnknownReferenceError, did_you_mean
 from tamp_cli.scenario.model import Pose, Scenario, shape_size
 from tamp_cli.scenario.order import check_after_cycles, check_deadlocks, check_rests_on_cycles
 from tamp_cli.scenario.reserved import ENCODING_NAMES, reserved_reason
@@ -110,7 +110,7 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
     for i, obj in enumerate(scenario.objects):
         for j, dep in enumerate(obj.after):
             if dep not in objects:
-                raise UnknownNameError(
+                raise UnknownReferenceError(
                     f"{locate(['objects', i, 'after', j])}: unknown object {dep!r}; {did_you_mean(dep, objects)}"
                 )
             if dep == obj.name:
@@ -119,7 +119,7 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
                 )
     for i, obj in enumerate(scenario.objects):
         if obj.rests_on is not None and (obj.rests_on not in objects or obj.rests_on == obj.name):
-            raise UnknownNameError(
+            raise UnknownReferenceError(
                 f"{locate(['objects', i, 'rests_on'])}: {obj.rests_on!r} is not another object; "
                 f"{did_you_mean(obj.rests_on, objects - {obj.name})}"
             )
@@ -130,30 +130,30 @@ def _check_references(scenario: Scenario, locate: Locator) -> None:
     )
     for obj_name, bin_name in scenario.goals.in_bin.items():
         if obj_name not in objects:
-            raise UnknownNameError(
+            raise UnknownReferenceError(
                 f"{locate(['goals', 'in_bin', obj_name])}: unknown object {obj_name!r}; "
                 f"{did_you_mean(obj_name, objects)}"
             )
         if bin_name not in bins:
-            raise UnknownNameError(
+            raise UnknownReferenceError(
                 f"{locate(['goals', 'in_bin', obj_name])}: unknown bin {bin_name!r}; {did_you_mean(bin_name, bins)}"
             )
     for i, fault in enumerate(scenario.faults):
         if fault.object not in objects:
-            raise UnknownNameError(
+            raise UnknownReferenceError(
                 f"{locate(['faults', i, 'object'])}: unknown object {fault.object!r}; "
                 f"{did_you_mean(fault.object, objects)}"
             )
     clean = scenario.goals.clean
     if clean is not None:
         if clean.table != scenario.table.name:
-            raise UnknownNameError(
+            raise UnknownReferenceError(
                 f"{locate(['goals', 'clean', 'table'])}: unknown table {clean.table!r}; valid: {scenario.table.name}"
             )
         if clean.after != "all":
             for j, dep in enumerate(clean.after):
                 if dep not in objects:
-                    raise UnknownNameError(
+                    raise UnknownReferenceError(
                         f"{locate(['goals', 'clean', 'after', j])}: unknown object {dep!r}; "
                         f"{did_you_mean(dep, objects)}"
                     )
@@ -227,6 +227,10 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
         placed.append((name, loc, box))
     declared_on = {o.name: o.rests_on for o in scenario.objects if o.rests_on is not None}
     boxes = {name: box for name, _, box in placed}
+    touching: dict[str, list[int]] = {name: [] for name, _, _ in placed}
+    for i, j in xy_overlapping_pairs([box for _, _, box in placed]):
+        touching[placed[i][0]].append(j)
+        touching[placed[j][0]].append(i)
     for name, loc, box in placed:
         z = box.lo[2]
         below = declared_on.get(name)
@@ -240,27 +244,47 @@ def _check_geometry(scenario: Scenario, locate: Locator) -> None:
                     f"not stand on or in it (its bottom centre must lie within {below!r}'s bounding box)"
                 )
             continue
-        supports = [abs(z - top_z) <= SUPPORT_TOLERANCE_M]
-        supports += [
-            abs(z - other.hi[2]) <= SUPPORT_TOLERANCE_M and _xy_overlap(box, other)
-            for other_name, _, other in placed
-            if other_name != name
-        ]
-        if not any(supports):
+        on_table = abs(z - top_z) <= SUPPORT_TOLERANCE_M
+        if not on_table and not any(abs(z - placed[j][2].hi[2]) <= SUPPORT_TOLERANCE_M for j in touching[name]):
             raise ScenarioError(
                 f"{locate([*loc, 'pose', 'position_m'])}: {name!r} is not resting on anything: its bottom at "
                 f"z={z:.3f} m is neither on the table top (z={top_z:.3f}) nor on another object"
             )
     everything = bodies + placed
-    for i, (name_a, loc_a, box_a) in enumerate(everything):
-        for name_b, _loc_b, box_b in everything[i + 1 :]:
-            if declared_on.get(name_a) == name_b or declared_on.get(name_b) == name_a:
-                continue
-            if box_a.overlaps(box_b):
-                raise ScenarioError(
-                    f"{locate([*loc_a, 'pose', 'position_m'])}: {name_a!r} is inside {name_b!r} "
-                    f"(their bounding boxes intersect)"
-                )
+    clashes = [
+        (i, j)
+        for i, j in xy_overlapping_pairs([box for _, _, box in everything])
+        if everything[i][2].overlaps(everything[j][2])
+        and declared_on.get(everything[i][0]) != everything[j][0]
+        and declared_on.get(everything[j][0]) != everything[i][0]
+    ]
+    if clashes:
+        i, j = min(clashes)
+        (name_a, loc_a, _), (name_b, _, _) = everything[i], everything[j]
+        raise ScenarioError(
+            f"{locate([*loc_a, 'pose', 'position_m'])}: {name_a!r} is inside {name_b!r} "
+            f"(their bounding boxes intersect)"
+        )
+
+
+def xy_overlapping_pairs(boxes: Sequence[Box]) -> list[tuple[int, int]]:
+    """Index pairs ``(i, j)``, ``i < j``, of boxes whose x-y extents overlap (open intervals).
+
+    Sweep and prune along x: near-linear for scenes whose bodies are spread over a table, where the
+    naive double loop over 1,000 objects took seconds.
+    """
+    order = sorted(range(len(boxes)), key=lambda k: boxes[k].lo[0])
+    active: list[int] = []
+    pairs: list[tuple[int, int]] = []
+    for k in order:
+        box = boxes[k]
+        active = [a for a in active if boxes[a].hi[0] > box.lo[0]]
+        for a in active:
+            other = boxes[a]
+            if other.lo[1] < box.hi[1] and box.lo[1] < other.hi[1]:
+                pairs.append((min(a, k), max(a, k)))
+        active.append(k)
+    return pairs
 
 
 def _xy_overlap(a: Box, b: Box) -> bool:

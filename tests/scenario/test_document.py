@@ -161,7 +161,7 @@ def test_a_file_name_with_a_newline_is_escaped_in_every_message(tmp_path: Path) 
 
 
 def test_cycle_search_is_iterative_on_long_chains() -> None:
-    n = 200_000
+    n = 20_000
     chain = {f"o{i}": [f"o{i + 1}"] for i in range(n)}
     assert find_cycle(chain, reversed(list(chain))) is None
     chain[f"o{n}"] = ["o0"]

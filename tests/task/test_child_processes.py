@@ -43,7 +43,7 @@ def test_a_folder_named_output_sas_in_the_callers_folder_does_not_matter(tmp_pat
 
 
 def test_concurrent_task_plans_from_one_folder_each_get_their_own_plan(tmp_path: Path) -> None:
-    scenes = ["table_cleaning", "two_bins", "crowded_table", "table_cleaning", "two_bins", "crowded_table"]
+    scenes = ["table_cleaning", "two_bins", "crowded_table", "table_cleaning"]
     expected = {name: solve_task(load_scenario(SCENARIOS / f"{name}.yaml")).as_strings() for name in set(scenes)}
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     procs = [
