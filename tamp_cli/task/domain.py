@@ -15,7 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import unified_planning.model as upm
-from unified_planning.shortcuts import (
+
+from tamp_cli.scenario.model import Scenario
+from tamp_cli.scenario.relations import stacked_pairs
+from tamp_cli.task.sparse import SparseProblem
+from tamp_cli.task.up_terms import (
     BoolType,
     Fluent,
     Forall,
@@ -27,9 +31,6 @@ from unified_planning.shortcuts import (
     UserType,
     Variable,
 )
-
-from tamp_cli.scenario.model import Scenario
-from tamp_cli.scenario.relations import stacked_pairs
 
 
 @dataclass(frozen=True)
@@ -135,7 +136,7 @@ def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskMod
     wipe.add_effect(dirty(t), False)
     wipe.add_effect(clean(t), True)
 
-    problem = Problem(scenario.name)
+    problem = SparseProblem(scenario.name)
     for fl in (
         on_table,
         in_bin,

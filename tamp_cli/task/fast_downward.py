@@ -20,8 +20,15 @@ from pathlib import Path
 
 from tamp_cli.task.process import ChildTimeout, run_guarded
 
-#: The search configuration: LAMA's first iteration (greedy search, FF and landmark heuristics).
-SEARCH_ALIAS = "lama-first"
+#: The search: LAMA's first iteration (lazy greedy best-first search with preferred operators, unit
+#: costs) with the FF heuristic alone. LAMA's landmark heuristic is left out: on this encoding (whose
+#: universal preconditions become axioms) its landmark graph took 2.3 s of 2.3 s for 100 objects and
+#: more than 600 s for 500, while the search itself takes milliseconds (docs/cli.md, "Scale").
+#: S. Richter and M. Westphal, "The LAMA planner", JAIR 39, 2010, doi:10.1613/jair.3075.
+SEARCH = (
+    "let(hff, eval_modify_costs(ff(), cost_type=one), "
+    "lazy_greedy([hff], preferred=[hff], cost_type=one, reopen_closed=false))"
+)
 
 
 class Outcome(enum.Enum):
@@ -92,10 +99,10 @@ def run_fast_downward(domain_pddl: str, problem_pddl: str, *, time_limit_s: floa
             str(driver_path()),
             "--plan-file",
             "plan.txt",
-            "--alias",
-            SEARCH_ALIAS,
             "domain.pddl",
             "problem.pddl",
+            "--search",
+            SEARCH,
         ]
         try:
             result = run_guarded(cmd, cwd=folder, log=folder / "log.txt", timeout_s=time_limit_s)

@@ -15,10 +15,13 @@ from tamp_cli.task.domain import TaskFacts, TaskModel, build_problem
 from tamp_cli.task.fast_downward import Outcome, run_fast_downward
 
 if TYPE_CHECKING:
-    from unified_planning.io import PDDLWriter
+    from unified_planning.io.pddl_writer import PDDLWriter
 
 #: The task planner's name in plans and reports: the Fast Downward build of ``up-fast-downward``.
 PLANNER_NAME = "Fast Downward"
+#: Wall time a task plan may take [s]. The largest scene within the format's limits (1,000 objects,
+#: 100 bins) takes about 35 s of CPU; past this limit the run reports "no plan (timeout)".
+TASK_TIME_LIMIT_S = 600.0
 
 
 @dataclass(frozen=True)
@@ -56,14 +59,14 @@ def solve_task(scenario: Scenario, facts: TaskFacts | None = None) -> TaskPlan:
     return solve_model(build_problem(scenario, facts))
 
 
-def solve_model(model: TaskModel, *, time_limit_s: float | None = None) -> TaskPlan:
+def solve_model(model: TaskModel, *, time_limit_s: float | None = TASK_TIME_LIMIT_S) -> TaskPlan:
     """Solve an already built :class:`TaskModel` with Fast Downward in a private temporary folder.
 
     Raises:
         NoPlanError: Fast Downward proves or reports that no plan exists, or runs out of time or memory.
         OutputError: no temporary folder can be created for it.
     """
-    from unified_planning.io import PDDLWriter
+    from unified_planning.io.pddl_writer import PDDLWriter
 
     start = time.perf_counter()
     writer = PDDLWriter(model.problem)
@@ -93,7 +96,7 @@ def _task_action(writer: PDDLWriter, step: tuple[str, ...]) -> TaskAction:
 
 def write_pddl(model: TaskModel, out_dir: Path) -> tuple[Path, Path]:
     """Write ``domain.pddl`` and ``problem.pddl`` (UP's PDDLWriter) atomically into ``out_dir``."""
-    from unified_planning.io import PDDLWriter
+    from unified_planning.io.pddl_writer import PDDLWriter
 
     writer = PDDLWriter(model.problem)
     domain = write_text(out_dir / "domain.pddl", writer.get_domain())

@@ -108,3 +108,12 @@ def test_generated_thirty_object_chain_plans() -> None:
     assert len(plan) == 30 * 3 + 1  # pick, place and allow_next_pick per object but the first; wipe pair
     picks = [a.args[0] for a in plan.actions if a.name == "pick"]
     assert picks == [f"block{i:02d}" for i in range(30)]
+
+
+def test_the_sparse_initial_state_is_the_full_one_without_its_false_defaults() -> None:
+    from unified_planning.model import Problem
+
+    problem = build_problem(load_scenario(PAPER_SCENARIO)).problem
+    full = Problem.initial_values.fget(problem)  # type: ignore[attr-defined]
+    assert {k for k, v in problem.initial_values.items() if v.is_true()} == {k for k, v in full.items() if v.is_true()}
+    assert all(v.is_true() or v.is_false() for v in full.values())
