@@ -202,6 +202,13 @@ MUTATIONS: tuple[Mutation, ...] = (
         "the radius neighbourhood is empty",
     ),
     Mutation(
+        "star-neighbourhood-capped-by-a-short-step",
+        "planners/rrtstar.py",
+        "max_dist=reach or step)",
+        "max_dist=min(reach or step, 0.15))",
+        "the rewiring neighbourhood is capped at 0.15 rad, as the old 0.15 rad default step capped it",
+    ),
+    Mutation(
         "star-k-one",
         "planners/rrtstar.py",
         "        k = math.ceil(k_rrt * math.log(card))\n",

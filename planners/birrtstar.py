@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from planners.base import NumpyPlanner, Outcome, Query, closest_branch
 from planners.rrtstar import (
-    STAR_RANGE_CHECKS,
+    REWIRE_RANGE_DOC,
     STAR_RANGE_DOC,
     neighbourhood,
     rewiring_constants,
@@ -49,13 +49,12 @@ _SAMPLING_ATTEMPTS = 100
 class BiRRTstarSettings(PlannerSettings):
     """Settings of :class:`BiRRTstar` (plus ``max_iterations``, ``seed``)."""
 
-    RANGE_CHECKS: ClassVar[int | None] = STAR_RANGE_CHECKS
     range: float | None = setting(None, STAR_RANGE_DOC, low=0.0, low_open=True)
 
     rewire_factor: float = setting(
         1.1, "multiplier of the k_rrt / r_rrt lower bounds (as RRT*)", low=0.0, low_open=True, high=100.0
     )
-    use_k_nearest: bool = setting(False, "k-nearest neighbourhood instead of the radius rule (see rrtstar)")
+    use_k_nearest: bool = setting(True, "k-nearest neighbourhood (OMPL's rule, as rrtstar); false = the radius rule")
     delay_collision_checking: bool = setting(
         True,
         "check parents and connection candidates lazily, in ascending cost order, up to the first "
@@ -67,6 +66,7 @@ class BiRRTstarSettings(PlannerSettings):
     cost_threshold: float | None = setting(
         None, "stop once the best path length [rad] is <= this; None = the OMPL objective's threshold", low=0.0
     )
+    rewire_range: float | None = setting(None, REWIRE_RANGE_DOC, low=0.0, low_open=True)
 
 
 class _Connections:
@@ -141,6 +141,7 @@ class BiRRTstar(NumpyPlanner):
                 k_rrt=k_rrt,
                 r_rrt=r_rrt,
                 lazy=s.delay_collision_checking,
+                reach=s.rewire_range,
             )
             self.counters.extends += 1
             if added is None:
@@ -160,6 +161,7 @@ class BiRRTstar(NumpyPlanner):
                     k_rrt=k_rrt,
                     r_rrt=r_rrt,
                     lazy=s.delay_collision_checking,
+                    reach=s.rewire_range,
                 )
                 if pulled is None:
                     self.counters.extends_trapped += 1

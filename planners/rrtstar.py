@@ -17,14 +17,13 @@ it would lower the neighbour's cost, and reuses this iteration's results (the ed
 Every tree edge has passed ``check_motion``; a rewire lowers the costs of the rewired node's descendants by
 the same amount; the best cost never increases.
 
-Default ``range`` (:data:`STAR_RANGE_CHECKS`): 15 edge-checking resolutions, i.e. at most 15 state checks
-per full step (0.15 rad with tamp's 0.01 rad checker; 0.15 x extent under OMPL's default resolution of 1 %
-of the extent, close to OMPL's 0.2). OMPL's 0.2 x extent is 2.61 rad on the Panda: 261 state checks per
-edge at 0.01 rad, so 1000 iterations cost ~3e5 checks. In 7-D the RRT* radius ``r_rrt (ln n / n)^(1/d)``
-is still ~2.3 rad at n = 1000, so any step below that caps the neighbourhood, and on the table scene path
-length at 1000 iterations was flat for steps 0.1-0.5 rad while the cost grows linearly with the step; 0.1
-rad lost successes in cluttered MotionBenchMaker scenes (docs/planners.md, "Default range of the star
-planners").
+Defaults are OMPL's ``RRTstar``'s: ``range`` = 0.2 x the space's maximum extent (2.61 rad on the Panda),
+the k-nearest rule, lazy collision checking, ``rewire_factor`` 1.1, ``goal_bias`` 0.05. In 7-D the rewiring
+radius ``r_rrt (ln n / n)^(1/d)`` is still ~2.3 rad at n = 1000, and k-nearest covers the whole tree, so
+the neighbourhood is bounded by ``range``: a short step would also make the neighbourhood short, and with
+0.15 rad steps RRT* made no rewire in thousands of extends (docs/planners.md, "Defaults of the star
+planners"). ``rewire_range`` bounds the choose-parent and rewire edges separately from the step, for
+studies of that trade-off.
 """
 
 from __future__ import annotations
@@ -42,7 +41,7 @@ from planners.settings import PlannerSettings, setting
 from planners.tree import Tree
 
 __all__ = [
-    "STAR_RANGE_CHECKS",
+    "REWIRE_RANGE_DOC",
     "STAR_RANGE_DOC",
     "Extension",
     "GoalSet",
@@ -56,11 +55,13 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-#: Default ``range`` of the star planners, in edge-checking resolutions (state checks per full step).
-STAR_RANGE_CHECKS = 15
 STAR_RANGE_DOC = (
-    "maximum length of one tree edge [rad]; None = 15 x the checker's edge resolution "
-    "(0.15 rad at tamp's 0.01 rad: at most 15 state checks per step)"
+    "maximum length of one tree edge [rad]; None = 0.2 x the space's maximum extent (OMPL's rule: 2.61 rad on "
+    "the Panda; it also bounds the rewiring neighbourhood, see rewire_range)"
+)
+REWIRE_RANGE_DOC = (
+    "maximum length of a choose-parent or rewire edge [rad]; None = range (OMPL). Lets a short step keep "
+    "a wide rewiring neighbourhood"
 )
 
 
@@ -68,9 +69,7 @@ STAR_RANGE_DOC = (
 class RRTstarSettings(PlannerSettings):
     """Settings of :class:`RRTstar` (plus ``max_iterations``, ``seed``)."""
 
-    RANGE_CHECKS: ClassVar[int | None] = STAR_RANGE_CHECKS
     range: float | None = setting(None, STAR_RANGE_DOC, low=0.0, low_open=True)
-
     goal_bias: float = setting(0.05, "probability of sampling a goal state (OMPL default)", low=0.0, high=1.0)
     rewire_factor: float = setting(
         1.1, "multiplier of the k_rrt / r_rrt lower bounds (OMPL default)", low=0.0, low_open=True, high=100.0
@@ -81,9 +80,9 @@ class RRTstarSettings(PlannerSettings):
         "(OMPL default); false = check every neighbour cheaper than the best parent so far",
     )
     use_k_nearest: bool = setting(
-        False,
-        "k-nearest neighbourhood (OMPL's default) instead of the radius rule; in 7-D k_rrt*ln(n) "
-        "covers the whole tree for n < ~10^4, so the radius rule is the Panda default",
+        True,
+        "k-nearest neighbourhood, k = ceil(k_rrt ln(n + 1)) (OMPL default), neighbours farther than the "
+        "rewiring range dropped; false = the radius rule",
     )
     cost_threshold: float | None = setting(
         None,
@@ -91,6 +90,7 @@ class RRTstarSettings(PlannerSettings):
         "(default 0: never, run the whole budget)",
         low=0.0,
     )
+    rewire_range: float | None = setting(None, REWIRE_RANGE_DOC, low=0.0, low_open=True)
 
 
 def rewiring_constants(lower: FloatArray, upper: FloatArray, rewire_factor: float) -> tuple[float, float]:
@@ -195,7 +195,16 @@ class Extension(NamedTuple):
 
 
 def star_extend(
-    tree: Tree, x: FloatArray, step: float, check: Any, *, use_k: bool, k_rrt: float, r_rrt: float, lazy: bool
+    tree: Tree,
+    x: FloatArray,
+    step: float,
+    check: Any,
+    *,
+    use_k: bool,
+    k_rrt: float,
+    r_rrt: float,
+    lazy: bool,
+    reach: float | None = None,
 ) -> Extension | None:
     """RRT*'s EXTEND (Karaman & Frazzoli 2011, Alg. 6): steer from the nearest node towards ``x`` by at
     most ``step`` [rad]; if that edge is collision-free, add the new node under its cheapest valid parent
@@ -209,7 +218,7 @@ def star_extend(
     q_new = q_near + delta * (step / d) if d > step else x.copy()
     if not check(q_near, q_new):
         return None
-    nbrs, dist = neighbourhood(tree, q_new, use_k=use_k, k_rrt=k_rrt, r_rrt=r_rrt, max_dist=step)
+    nbrs, dist = neighbourhood(tree, q_new, use_k=use_k, k_rrt=k_rrt, r_rrt=r_rrt, max_dist=reach or step)
     cache: dict[int, bool] = {i_near: True}
     parent, cost = choose_parent(tree, q_new, nbrs, dist, i_near, min(d, step), check, cache, lazy=lazy)
     i_new = tree.add(q_new, parent, cost)
@@ -314,6 +323,7 @@ class RRTstar(NumpyPlanner):
                 k_rrt=k_rrt,
                 r_rrt=r_rrt,
                 lazy=s.delay_collision_checking,
+                reach=s.rewire_range,
             )
             self.counters.extends += 1
             if added is None:

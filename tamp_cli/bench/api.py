@@ -10,12 +10,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tamp_cli.bench.anytime import anytime_summary
 from tamp_cli.bench.execute import StopFlag, execute, stop_on_sigint
 from tamp_cli.bench.outputs import Written, check_writable, write_outputs
+from tamp_cli.bench.pairs import PAIR_MODES
 from tamp_cli.bench.records import RunRecord
 from tamp_cli.bench.runner import SIMPLIFY_MODES, ExperimentOutcome, RunOptions
+from tamp_cli.bench.scenes import ENDPOINT_MODES
 from tamp_cli.bench.selection import resolve_planners
-from tamp_cli.bench.spec import BenchConfig, Experiment, PlannerSpec
+from tamp_cli.bench.spec import PAPER_SETTINGS, BenchConfig, Experiment, PlannerSpec
 from tamp_cli.bench.suites import mbm_experiments, table_experiments
 from tamp_cli.bench.summary import summarize
 from tamp_cli.errors import InputError
@@ -93,6 +96,10 @@ def _validate(config: BenchConfig, simplify: str) -> None:
         raise InputError(f"--problems must be >= 1, got {config.max_problems}")
     if simplify not in SIMPLIFY_MODES:
         raise InputError(f"--simplify {simplify!r}: valid: {', '.join(SIMPLIFY_MODES)}")
+    if config.endpoints not in ENDPOINT_MODES:
+        raise InputError(f"--endpoints {config.endpoints!r}: valid: {', '.join(ENDPOINT_MODES)}")
+    if config.pairs not in PAIR_MODES:
+        raise InputError(f"--pairs {config.pairs!r}: valid: {', '.join(PAIR_MODES)}")
 
 
 def plan_bench(config: BenchConfig) -> tuple[list[PlannerSpec], list[Experiment]]:
@@ -102,7 +109,12 @@ def plan_bench(config: BenchConfig) -> tuple[list[PlannerSpec], list[Experiment]
         InputError: (and subclasses) an unknown planner, a bad parameter, an unreachable distance, a missing
             or unsupported input file.
     """
-    planners = resolve_planners(config.planners, params=config.params, ablate=config.ablate)
+    planners = resolve_planners(
+        config.planners,
+        params=config.params,
+        ablate=config.ablate,
+        defaults=PAPER_SETTINGS if config.paper_settings else (),
+    )
     experiments = table_experiments(config) if config.suite == "table" else mbm_experiments(config)
     return planners, experiments
 
@@ -149,8 +161,13 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
         for e in experiments
         if (o := execution.outcomes.get(e.key)) is not None and o.log_text is not None
     }
-    summary = summarize(records, labels, _meta(config, simplify, total, execution.interrupted, planners))
-    written = write_outputs(out, records, summary, labels, logs)
+    series = [s for e in experiments if (o := execution.outcomes.get(e.key)) is not None for s in o.cost_series]
+    meta = _meta(config, simplify, total, execution.interrupted, planners)
+    meta["scene"] = _scene(experiments)
+    summary = summarize(records, labels, meta)
+    if any(s.points for s in series):
+        summary["anytime"] = anytime_summary(series, labels)
+    written = write_outputs(out, records, summary, labels, logs, series)
     return BenchResult(
         records, summary, labels, out, written, total, execution.interrupted, [e.key for e in experiments]
     )
@@ -171,4 +188,24 @@ def _meta(
         "interrupted": interrupted,
         "planner_params": {p.label: dict(p.params) for p in planners},
         "length_reported_in_table": "raw",
+        "raw_length": "before any smoothing (PSBi-RRT: before its θ-cut)",
+        "pairs": config.pairs if config.suite == "table" else None,
+        "paper_settings": config.paper_settings,
     }
+
+
+def _scene(experiments: list[Experiment]) -> dict[str, Any]:
+    """What the experiments' parameters say about the scene: the held object, the valid-state fraction and,
+    per group, the share of the valid pairs drawn whose straight segment was free."""
+    out: dict[str, Any] = {"straight_free_fraction": {}, "candidate_pairs": {}}
+    for e in experiments:
+        params = {name: value for name, _, value in e.parameters}
+        if "valid_state_fraction" in params:
+            out["valid_state_fraction"] = float(params["valid_state_fraction"])
+            out["valid_state_fraction_endpoints"] = float(params["valid_state_fraction_endpoints"])
+            out["held_object"] = params.get("held_object")
+            out["endpoints"] = params.get("endpoints")
+        if "straight_free_fraction" in params:
+            out["straight_free_fraction"][e.group] = float(params["straight_free_fraction"])
+            out["candidate_pairs"][e.group] = int(params["candidate_pairs"])
+    return out

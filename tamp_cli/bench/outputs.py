@@ -7,6 +7,7 @@ Layout (docs/benchmark.md, "Outputs")::
     logs/<key>.log       the ompl.tools.Benchmark log of each complete experiment
     benchmark.db         ompl_benchmark_statistics' SQLite database of those logs (Planner Arena)
     success.png, path_length.png, planning_time.png
+    progress.csv, anytime.png   best cost over time of the runs that report it (anytime planners)
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp_cli.atomic import ensure_dir, write_json, write_text, write_with
+from tamp_cli.bench.anytime import CostSeries, series_to_csv, write_anytime_plot
 from tamp_cli.bench.benchlog import build_database
 from tamp_cli.bench.plots import write_plots
 from tamp_cli.bench.records import RunRecord, records_to_csv
@@ -64,7 +66,12 @@ def check_writable(out: Path) -> Path:
 
 
 def write_outputs(
-    out: Path, records: list[RunRecord], summary: dict[str, Any], planners: list[str], logs: dict[str, str]
+    out: Path,
+    records: list[RunRecord],
+    summary: dict[str, Any],
+    planners: list[str],
+    logs: dict[str, str],
+    cost_series: list[CostSeries] | None = None,
 ) -> Written:
     """Write every output for ``records`` and the complete experiments' ``logs`` (key -> log text).
 
@@ -86,8 +93,14 @@ def write_outputs(
             written.files.append(db)
         except RuntimeError as exc:
             written.warnings.append(f"{db}: not built: {exc}")
+    series = [s for s in cost_series or [] if s.points]
+    if series:
+        written.files.append(write_text(out / "progress.csv", series_to_csv(series)))
     try:
         written.files += write_plots(records, summary, planners, out)
+        if series:
+            limit = float(summary.get("time_limit_s") or max(t for s in series for t, _ in s.points))
+            written.files.append(write_anytime_plot(series, planners, limit, out / "anytime.png"))
     except ImportError as exc:  # matplotlib is a core dependency; keep the data if it is broken
         written.warnings.append(f"plots not written: {exc}")
     return written

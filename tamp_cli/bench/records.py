@@ -7,7 +7,7 @@ import io
 import math
 from dataclasses import astuple, dataclass, fields
 
-__all__ = ["CSV_COLUMNS", "TIMING_COLUMNS", "RunRecord", "records_to_csv"]
+__all__ = ["COUNTER_COLUMNS", "CSV_COLUMNS", "TIMING_COLUMNS", "RunRecord", "records_to_csv"]
 
 
 @dataclass(frozen=True)
@@ -26,14 +26,24 @@ class RunRecord:
         success: ``solved and valid_independent`` (what "successful paths" counts).
         status: OMPL's planner status name.
         time_s: planning time measured by ``ompl.tools.Benchmark`` [s].
-        raw_length: L2 joint-space length of the planner's own path [rad] (NaN when unsolved).
-        simplified_length: length after OMPL's ``PathSimplifier`` (``--simplify``) [rad] (NaN when unsolved).
+        raw_length: L2 joint-space length of the planner's own path before any smoothing [rad] (NaN when
+            unsolved). For PSBi-RRT this is the joined path *before* its θ-cut, so that every planner's raw
+            length is unsmoothed.
+        postprocessed_length: length of the path the planner returned after its own smoothing (PSBi-RRT's
+            θ-cut) [rad]; NaN for planners that return their raw path.
+        simplified_length: length after OMPL's ``PathSimplifier`` (``--simplify``) of the path the planner
+            returned [rad] (NaN when unsolved).
         simplified_valid_independent: the simplified path passed the independent check (empty unless
             ``--check-simplified``).
         raw_waypoints / simplified_waypoints: number of states of each path.
         collision_checks: state validity checks made by the planner inside ``solve`` (edge states
             included); Benchmark's own post-solve checks are excluded.
         iterations: the planner's iterations (tamp planners; -1 where OMPL does not report them).
+        first_solution_time_s: when the first solution was found, from the start of ``solve`` [s] (tamp
+            planners; NaN when unsolved or not reported).
+        straight_line_free: the straight start-goal segment is collision-free (the query is trivial).
+        rewires ... connections: the planner's mechanism counters
+            (:class:`planners.base.Counters`; -1 for OMPL's planners, which do not report them).
         time_in_checks_s: wall time of those checks [s].
         simplify_time_s / validate_time_s: wall time of simplification / independent validation [s].
         graph_states: states in the planner's graph (as reported to Benchmark; 0 for tamp planners).
@@ -61,12 +71,26 @@ class RunRecord:
     status: str
     time_s: float
     raw_length: float
+    postprocessed_length: float
     simplified_length: float
     simplified_valid_independent: bool | None
     raw_waypoints: int
     simplified_waypoints: int
     collision_checks: int
     iterations: int
+    first_solution_time_s: float
+    straight_line_free: bool
+    rewires: int
+    cost_improvements: int
+    parent_changes: int
+    biased_targets: int
+    biased_repeats: int
+    elliptical_samples: int
+    corrections: int
+    waypoints_cut: int
+    informed_samples: int
+    informed_rejections: int
+    connections: int
     time_in_checks_s: float
     simplify_time_s: float
     validate_time_s: float
@@ -84,7 +108,23 @@ class RunRecord:
 
 CSV_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(RunRecord))
 #: Columns that measure wall time (they differ between otherwise identical runs).
-TIMING_COLUMNS: frozenset[str] = frozenset({"time_s", "time_in_checks_s", "simplify_time_s", "validate_time_s"})
+TIMING_COLUMNS: frozenset[str] = frozenset(
+    {"time_s", "time_in_checks_s", "simplify_time_s", "validate_time_s", "first_solution_time_s"}
+)
+#: The mechanism counters a run record carries (names of :class:`planners.base.Counters` fields).
+COUNTER_COLUMNS: tuple[str, ...] = (
+    "rewires",
+    "cost_improvements",
+    "parent_changes",
+    "biased_targets",
+    "biased_repeats",
+    "elliptical_samples",
+    "corrections",
+    "waypoints_cut",
+    "informed_samples",
+    "informed_rejections",
+    "connections",
+)
 
 
 def _cell(value: object) -> str:

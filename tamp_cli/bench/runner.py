@@ -14,31 +14,24 @@ run one at a time (a lock), which keeps threaded Dask workers deterministic too.
 
 from __future__ import annotations
 
-import math
 import tempfile
 import threading
-import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from tamp_cli.bench.benchlog import benchmark_check_count, inject, path_array, run_extras, status_name
+from tamp_cli.bench.anytime import CostSeries, ompl_cost_series
+from tamp_cli.bench.benchlog import benchmark_check_count, inject, path_array, run_extras
+from tamp_cli.bench.measure import SIMPLIFY_MODES, PlannerFacts, RunContext, RunOptions, measure_run
 from tamp_cli.bench.records import RunRecord
-from tamp_cli.bench.spec import Budget, Experiment, PlannerSpec, run_seed
+from tamp_cli.bench.spec import Experiment, PlannerSpec, run_seed
 from tamp_cli.bench.worlds import TimedValidity, cached_world
 from tamp_cli.motion.ompl_query import watchdog_of
-from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = ["SIMPLIFY_MODES", "BenchInterrupted", "ExperimentOutcome", "RunOptions", "run_experiment"]
 
-#: Values of :attr:`RunOptions.simplify`.
-SIMPLIFY_MODES = ("light", "max")
-
 _LOCK = threading.Lock()
-_START_TOLERANCE = 1e-6  # [rad] a raw path must start and end at its query
 
 
 class BenchInterrupted(Exception):
@@ -53,35 +46,17 @@ class ExperimentOutcome:
         key: the experiment's key.
         records: one record per finished run, in run order (planner-major, as ``Benchmark`` runs them).
         log_text: the OMPL Benchmark log, or None when the experiment was interrupted.
+        cost_series: the best cost over time of every run that reports it (anytime curves).
     """
 
     key: str
     records: list[RunRecord]
     log_text: str | None
+    cost_series: list[CostSeries] = field(default_factory=list)
 
     @property
     def interrupted(self) -> bool:
         return self.log_text is None
-
-
-@dataclass(frozen=True)
-class RunOptions:
-    """How runs are measured.
-
-    Attributes:
-        seed: the benchmark seed.
-        budget: the per-run budget.
-        check_simplified: also re-check simplified paths with the independent validator.
-        simplify: ``light`` (OMPL ``PathSimplifier``: reduceVertices, partialShortcutPath, reduceVertices) or
-            ``max`` (``simplifyMax``: also B-spline smoothing; about 10x the state checks).
-        checker: the collision checker the planners use (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
-    """
-
-    seed: int
-    budget: Budget
-    check_simplified: bool = False
-    simplify: str = "light"
-    checker: str = DEFAULT_CHECKER
 
 
 def run_experiment(
@@ -122,6 +97,7 @@ class _Session:
         self.records: list[RunRecord] = []
         self.extras: dict[str, list[dict[str, str]]] = {label: [] for label in self.order}
         self.progress: dict[str, list[list[dict[str, str]]]] = {}
+        self.cost_series: list[CostSeries] = []
 
     # ------------------------------------------------------------------------------ the experiment
     def run(self) -> ExperimentOutcome:
@@ -132,7 +108,7 @@ class _Session:
         from tamp_cli.motion.ompl_query import build_setup
 
         ou.setLogLevel(ou.LOG_WARN)
-        self.world, self.checker = cached_world(self.exp.world_spec, self.options.checker)
+        self.world, self.checker = cached_world(self.exp.world_spec, self.options.checker, self.exp.held)
         self.timed = TimedValidity(self.checker)
         self.ss = build_setup(self.timed)
         self.si = self.ss.getSpaceInformation()
@@ -162,8 +138,9 @@ class _Session:
                 bench.benchmark(request)
             except BenchInterrupted:
                 return ExperimentOutcome(self.exp.key, self.records, None)
+            self.cost_series += ompl_cost_series(bench, self.exp, {s.label for s in self.specs.values() if not s.tamp})
             inject(bench, self.extras, self.progress)
-            return ExperimentOutcome(self.exp.key, self.records, _save_log(bench))
+            return ExperimentOutcome(self.exp.key, self.records, _save_log(bench), self.cost_series)
         finally:
             del bench  # free the C++ Benchmark (and its Python callbacks) before the setup it refers to
 
@@ -202,9 +179,9 @@ class _Session:
         solved = run["solved BOOLEAN"] == "1" and not watchdog.fired  # an overrun run is a timeout
         path = self.ss.getSolutionPath() if self.ss.haveSolutionPath() else None
         raw = path_array(path, 7) if path is not None else None
-        stats = getattr(planner, "last_stats", None)
-        if spec.tamp and stats is not None:
-            checks, iterations, in_checks = int(stats.n_checks), int(stats.iterations), float(stats.time_in_checks_s)
+        stats = getattr(planner, "last_stats", None) if spec.tamp else None
+        if stats is not None:
+            facts = PlannerFacts.from_stats(stats, getattr(planner, "unsmoothed_path", None))
         else:
             total = len(self.timed.durations)
             own = (
@@ -218,17 +195,19 @@ class _Session:
                     lambda f: self._recount(path, f),
                 )
             )
-            checks, iterations = max(0, total - own), -1
-            in_checks = float(sum(self.timed.durations[:checks]))
-        record = self._measure(label, spec, query, run, solved, path, raw, checks, iterations, in_checks)
+            checks = max(0, total - own)
+            facts = PlannerFacts.unreported(checks, float(sum(self.timed.durations[:checks])))
+        context = RunContext(self.world, self.checker, self.si, self.options, self.exp, self._seed)
+        record = measure_run(context, label, spec, query, run, solved, path, raw, facts)
         self.records.append(record)
         self.extras[label].append(run_extras(record))
-        if spec.tamp and stats is not None:
+        if stats is not None:
             from planners.ompl_bench import progress_samples, run_properties
 
             for key, value in run_properties(stats).items():
                 self.extras[label][-1].setdefault(key, value)
             self.progress.setdefault(label, []).append(progress_samples(stats, 0.05))
+            self.cost_series.append(CostSeries(label, query.problem, query.trial, tuple(stats.best_cost_history)))
         if self.on_run is not None:
             self.on_run(record)
 
@@ -241,102 +220,6 @@ class _Session:
         finally:
             self.space.setValidSegmentCountFactor(old)
         return len(self.timed.durations) - before
-
-    # ------------------------------------------------------------------------------ measurements
-    def _measure(
-        self,
-        label: str,
-        spec: PlannerSpec,
-        query: Any,
-        run: Any,
-        solved: bool,
-        path: Any,
-        raw: Any,
-        checks: int,
-        iterations: int,
-        in_checks: float,
-    ) -> RunRecord:
-        from ompl import geometric as og
-
-        from planners.registry import set_ompl_seed
-        from tamp_cli.world.recheck.certify import certify_path
-        from tamp_cli.world.recheck.validate import validate_path
-
-        nan = math.nan
-        raw_length = simplified_length = nan
-        simplified_waypoints = 0
-        simplify_time = validate_time = 0.0
-        valid = certified = False
-        simplified_valid: bool | None = None
-        reason = ""
-        if solved and raw is not None:
-            raw_length = float(np.linalg.norm(np.diff(raw, axis=0), axis=1).sum())
-            t0 = time.perf_counter()
-            if (
-                np.abs(raw[0] - query.start).max() > _START_TOLERANCE
-                or np.abs(raw[-1] - query.goal).max() > _START_TOLERANCE
-            ):
-                reason = "the path does not join the query's start and goal"
-            else:
-                check = validate_path(self.world, raw)
-                valid, reason = bool(check.ok), str(check.reason)
-                if valid:
-                    certificate = certify_path(self.world, raw)
-                    valid, certified = certificate.ok, certificate.certified
-                    reason = "" if valid else certificate.summary()
-            validate_time = time.perf_counter() - t0
-            set_ompl_seed((self._seed + 1) % (2**31 - 1))  # a fresh, reproducible simplifier stream
-            simplified = og.PathGeometric(path)
-            t0 = time.perf_counter()
-            _simplify(og.PathSimplifier(self.si), simplified, self.options.simplify)
-            simplify_time = time.perf_counter() - t0
-            simple = path_array(simplified, 7)
-            simplified_length = float(np.linalg.norm(np.diff(simple, axis=0), axis=1).sum())
-            simplified_waypoints = len(simple)
-            if self.options.check_simplified:
-                simplified_valid = bool(validate_path(self.world, simple).ok)
-        return RunRecord(
-            planner=label,
-            planner_base=spec.registry_name,
-            suite=self.exp.suite,
-            group=self.exp.group,
-            experiment=self.exp.key,
-            problem=query.problem,
-            trial=query.trial,
-            seed=self.options.seed,
-            run_seed=self._seed,
-            solved=solved,
-            approximate=run["status ENUM"] == "5",
-            valid_independent=valid,
-            success=solved and valid,
-            status=status_name(int(run["status ENUM"])),
-            time_s=float(run["time REAL"]),
-            raw_length=raw_length,
-            simplified_length=simplified_length,
-            simplified_valid_independent=simplified_valid,
-            raw_waypoints=0 if raw is None else len(raw),
-            simplified_waypoints=simplified_waypoints,
-            collision_checks=checks,
-            iterations=iterations,
-            time_in_checks_s=in_checks,
-            simplify_time_s=simplify_time,
-            validate_time_s=validate_time,
-            graph_states=int(run["graph states INTEGER"]),
-            requested_distance=self.exp.distance if self.exp.distance is not None else nan,
-            start_goal_distance=query.distance,
-            invalid_reason=reason,
-            certified=certified,
-        )
-
-
-def _simplify(simplifier: Any, path: Any, mode: str) -> None:
-    """Shorten ``path`` in place with OMPL's ``PathSimplifier`` (see :class:`RunOptions`)."""
-    if mode == "max":
-        simplifier.simplifyMax(path)
-        return
-    simplifier.reduceVertices(path)
-    simplifier.partialShortcutPath(path)
-    simplifier.reduceVertices(path)
 
 
 def _save_log(bench: Any) -> str:

@@ -53,7 +53,11 @@ def ablation_flags(registry_name: str) -> list[str]:
 
 
 def resolve_planners(
-    names: tuple[str, ...] | list[str], *, params: tuple[str, ...] | list[str] = (), ablate: bool = False
+    names: tuple[str, ...] | list[str],
+    *,
+    params: tuple[str, ...] | list[str] = (),
+    ablate: bool = False,
+    defaults: tuple[tuple[str, str], ...] = (),
 ) -> list[PlannerSpec]:
     """The planner configurations to benchmark, the reference first, each label once.
 
@@ -61,6 +65,8 @@ def resolve_planners(
         names: registry names, or ``all`` for the whole registry; empty means :data:`DEFAULT_PLANNERS`.
         params: ``planner:name=value`` settings (validated here by building each planner's settings).
         ablate: add ``<name>-no_<flag>`` for each mechanism flag of each selected tamp planner.
+        defaults: ``(name, value)`` settings of every tamp planner that ``params`` does not set
+            (``--paper-settings``).
 
     Raises:
         UnknownNameError: an unknown planner name (the message lists the registered names).
@@ -83,7 +89,7 @@ def resolve_planners(
     specs: list[PlannerSpec] = []
     for name in ordered:
         tamp = infos[name].kind == "tamp"
-        given = by_planner.get(name, {})
+        given = {**dict(defaults), **by_planner.get(name, {})} if tamp else by_planner.get(name, {})
         base = PlannerSpec(name, name, tuple(sorted(given.items())), tamp)
         specs.append(base)
         if ablate and tamp:

@@ -19,13 +19,17 @@ from tamp_cli.geometry import WorldSpec
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = [
+    "AUTO_HELD",
     "DEFAULT_DISTANCES",
+    "DEFAULT_HELD",
     "PAPER_DISTANCES",
     "PAPER_MAX_ITERATIONS",
+    "PAPER_SETTINGS",
     "REFERENCE_PLANNER",
     "BenchConfig",
     "Budget",
     "Experiment",
+    "HeldObject",
     "PlannerSpec",
     "Query",
     "Suite",
@@ -42,6 +46,13 @@ PAPER_DISTANCES: tuple[float, ...] = (3.13, 3.16, 3.20, 3.23, 3.27, 3.31, 3.35)
 DEFAULT_DISTANCES: tuple[float, ...] = (*PAPER_DISTANCES, 4.0, 5.0, 6.0)
 #: The paper's iteration budget per run.
 PAPER_MAX_ITERATIONS = 1000
+#: ``--paper-settings``: the source project's step (RAI's ``rrt/stepsize``) and joining rule (trees connected
+#: within ``stepsize / 4``), given to each of tamp's planners (with the 1000-iteration budget).
+PAPER_SETTINGS: tuple[tuple[str, str], ...] = (("range", "0.1"), ("connection_threshold", "0.025"))
+#: ``--held`` default: hold :data:`DEFAULT_HELD` in the default scene, nothing in a ``--scenario`` scene.
+AUTO_HELD = "auto"
+#: The object the arm holds in the default table scene (the held-object phase of ``tamp plan``).
+DEFAULT_HELD = "tray1"
 #: OMPL's C++ RRTConnect: always benchmarked, the reference column of every ratio.
 REFERENCE_PLANNER = "ompl.RRTConnect"
 
@@ -86,17 +97,29 @@ class Query:
         problem: the problem's name (``d=3.13`` for the table suite, ``box_panda/0007`` for MBM).
         trial: the index of the run within the experiment (the pair index for the table suite).
         start / goal: (7,) joint configurations [rad].
+        straight_free: the straight start-goal segment is collision-free (None: not known yet; the run
+            then checks it).
     """
 
     problem: str
     trial: int
     start: FloatArray
     goal: FloatArray
+    straight_free: bool | None = None
 
     @property
     def distance(self) -> float:
         """L2 joint-space distance between start and goal [rad]."""
         return float(np.linalg.norm(self.goal - self.start))
+
+
+@dataclass(frozen=True)
+class HeldObject:
+    """An object the hand holds during an experiment: its name and the arm configuration at the grasp
+    [rad] (the world attaches it there, from the pose the scene gives it)."""
+
+    name: str
+    grasp_q: tuple[float, ...]
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,6 +135,7 @@ class Experiment:
         queries: the start-goal pairs, fed to successive runs of each planner.
         distance: the requested start-goal distance [rad] (table suite), else None.
         parameters: OMPL experiment parameters ``(name, sql_type, value)``.
+        held: the object the hand holds, or None.
     """
 
     key: str
@@ -122,6 +146,7 @@ class Experiment:
     queries: tuple[Query, ...]
     distance: float | None = None
     parameters: tuple[tuple[str, str, str], ...] = ()
+    held: HeldObject | None = None
 
 
 @dataclass(frozen=True)
@@ -146,6 +171,14 @@ class BenchConfig:
         check_simplified: also re-check simplified paths with the independent validator.
         simplify: ``light`` or ``max`` (see :class:`tamp_cli.bench.runner.RunOptions`).
         checker: the collision checker the planners use (``--checker``).
+        pairs: ``nontrivial`` (pairs whose straight segment collides) or ``any`` (see
+            :mod:`tamp_cli.bench.pairs`).
+        endpoints: table suite: ``over-table`` (both ends carry the hand over the work area between the bins
+            and the objects, see :func:`tamp_cli.bench.scenes.work_area`) or ``anywhere``.
+        held: the object the arm holds in the table scene; :data:`AUTO_HELD` = :data:`DEFAULT_HELD` in the
+            default scene and nothing in a ``scenario``; None = nothing.
+        paper_settings: give tamp's planners :data:`PAPER_SETTINGS` (the source project's step and joining
+            rule) unless ``params`` sets them.
     """
 
     suite: Suite = "table"
@@ -165,6 +198,10 @@ class BenchConfig:
     check_simplified: bool = False
     simplify: str = "light"
     checker: str = DEFAULT_CHECKER
+    pairs: str = "nontrivial"
+    endpoints: str = "over-table"
+    held: str | None = AUTO_HELD
+    paper_settings: bool = False
 
 
 def run_seed(seed: int, planner: str, problem: str, trial: int) -> int:

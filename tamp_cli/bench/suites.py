@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tamp_cli.bench.pairs import sample_pairs
+from tamp_cli.bench import table
 from tamp_cli.bench.spec import BenchConfig, Experiment, Query
+from tamp_cli.bench.table import distance_label
 from tamp_cli.errors import InputError
 from tamp_cli.shipped import mbm_sample, resolve_scenario, scenario_path
 
@@ -30,53 +31,11 @@ def default_scenario() -> Path:
     return scenario_path(DEFAULT_SCENARIO)
 
 
-def distance_label(distance: float) -> str:
-    """The group label of a distance: two decimals (``3.13``, ``4.00``)."""
-    return f"{distance:.2f}"
-
-
 def table_experiments(config: BenchConfig) -> list[Experiment]:
-    """One experiment per distance in the scenario's scene, with ``config.trials`` seeded pairs each.
-
-    Raises:
-        ScenarioError: the scenario does not load.
-        NoPairError: a distance that no valid pair reaches.
-    """
-    from tamp_cli.scenario import load_scenario
-    from tamp_cli.world.collision import CollisionChecker
-    from tamp_cli.world.scene import scenario_to_world_spec
-    from tamp_cli.world.world import World
-
+    """The table suite's experiments (:func:`tamp_cli.bench.table.table_experiments`) in the scene of
+    ``config.scenario`` or of the shipped table-cleaning scenario."""
     path = resolve_scenario(config.scenario) if config.scenario is not None else default_scenario()
-    scenario = load_scenario(path)
-    spec = scenario_to_world_spec(scenario)
-    labels = [distance_label(d) for d in config.distances]
-    if len(set(labels)) != len(labels):
-        raise InputError(f"--distances: distances must differ at two decimals, got {', '.join(labels)}")
-    experiments = []
-    with World(spec) as world:
-        checker = CollisionChecker(world)
-        for distance, label in zip(config.distances, labels, strict=True):
-            pairs = sample_pairs(checker.is_valid, checker.lower, checker.upper, distance, config.trials, config.seed)
-            problem = f"d={label}"
-            queries = tuple(Query(problem, k, s, g) for k, (s, g) in enumerate(pairs))
-            experiments.append(
-                Experiment(
-                    key=f"table-d{label}",
-                    suite="table",
-                    group=label,
-                    name=f"{scenario.name}_d{label}",
-                    world_spec=spec,
-                    queries=queries,
-                    distance=distance,
-                    parameters=(
-                        ("start_goal_distance", "REAL", repr(float(distance))),
-                        ("pairs", "INTEGER", str(config.trials)),
-                        ("pair_seed", "INTEGER", str(config.seed)),
-                    ),
-                )
-            )
-    return experiments
+    return table.table_experiments(config, path)
 
 
 def find_mbm_sets(path: Path) -> list[Path]:

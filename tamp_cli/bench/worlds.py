@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from tamp_cli.bench.spec import HeldObject
 from tamp_cli.geometry import WorldSpec
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
@@ -26,21 +27,25 @@ __all__ = ["CACHE_SIZE", "TimedValidity", "cached_world", "close_worlds"]
 FloatArray = NDArray[np.float64]
 #: Worlds kept per process.
 CACHE_SIZE = 4
-_CACHE: OrderedDict[tuple[WorldSpec, str], tuple[World, CollisionChecker]] = OrderedDict()
+_CACHE: OrderedDict[tuple[WorldSpec, str, HeldObject | None], tuple[World, CollisionChecker]] = OrderedDict()
 
 
-def cached_world(spec: WorldSpec, checker: str = DEFAULT_CHECKER) -> tuple[World, CollisionChecker]:
-    """This process's world and collision checker ``checker`` (0.01 rad edges) for ``spec``, built on first
-    use."""
+def cached_world(
+    spec: WorldSpec, checker: str = DEFAULT_CHECKER, held: HeldObject | None = None
+) -> tuple[World, CollisionChecker]:
+    """This process's world and collision checker ``checker`` (0.01 rad edges) for ``spec``, with ``held``
+    attached to the hand (at its grasp configuration), built on first use."""
     from tamp_cli.world.checkers import make_checker
     from tamp_cli.world.world import World
 
-    key = (spec, checker)
+    key = (spec, checker, held)
     hit = _CACHE.get(key)
     if hit is not None:
         _CACHE.move_to_end(key)
         return hit
     world = World(spec)
+    if held is not None:
+        world.attach(held.name, at_q=np.asarray(held.grasp_q, dtype=np.float64))
     entry = (world, make_checker(world, checker))
     _CACHE[key] = entry
     while len(_CACHE) > CACHE_SIZE:

@@ -97,24 +97,57 @@ def bench_command(
     checker: Annotated[
         str, typer.Option("--checker", help="Collision checker of the planners: bound or pybullet.")
     ] = DEFAULT_CHECKER,
+    pairs: Annotated[
+        str,
+        typer.Option(
+            "--pairs",
+            help="table: nontrivial (the straight start-goal segment collides) or any (the paper's protocol).",
+        ),
+    ] = "nontrivial",
+    endpoints: Annotated[
+        str,
+        typer.Option(
+            "--endpoints",
+            help="table: over-table (the hand over the work area between bins and objects) or anywhere.",
+        ),
+    ] = "over-table",
+    held: Annotated[
+        str | None,
+        typer.Option(
+            "--held",
+            help="table: object the arm holds (default tray1 in the default scene, none with --scenario).",
+            show_default=False,
+        ),
+    ] = None,
+    paper_settings: Annotated[
+        bool,
+        typer.Option(
+            "--paper-settings",
+            help="The source paper's planner settings: 0.1 rad steps, trees joined within 0.025 rad, "
+            "1000 iterations (unless --max-iter).",
+        ),
+    ] = False,
 ) -> None:
     """Benchmark planners: Table I of the source paper (path length, successful paths) and more.
 
     Exit codes: 0 done, 2 bad input, 3 output folder not writable, 130 interrupted (outputs written).
     """
     with cli_errors():
-        from tamp_cli.bench import BenchConfig, Budget, default_out_dir, run_bench
+        from tamp_cli.bench import PAPER_MAX_ITERATIONS, BenchConfig, Budget, default_out_dir, run_bench
 
         if suite not in _SUITE_TRIALS:
             raise InputError(f"--suite {suite!r}: valid: mbm, table")
         if path is not None and suite != "mbm":
             raise InputError(f"{path}: a PATH argument is only used with --suite mbm (use --scenario FILE)")
         check_seed(seed)
-        iterations = _SUITE_MAX_ITER[suite] if max_iter is None else (max_iter or None)
+        default_iterations = PAPER_MAX_ITERATIONS if paper_settings else _SUITE_MAX_ITER[suite]
+        iterations = default_iterations if max_iter is None else (max_iter or None)
         config_kwargs: dict[str, Any] = {}
         parsed = _distances(distances)
         if parsed is not None:
             config_kwargs["distances"] = parsed
+        if held is not None:
+            config_kwargs["held"] = held
         config = BenchConfig(
             suite="mbm" if suite == "mbm" else "table",
             planners=tuple(planner or ()),
@@ -132,6 +165,9 @@ def bench_command(
             check_simplified=check_simplified,
             simplify=simplify,
             checker=check_checker_name(checker),
+            pairs=pairs,
+            endpoints=endpoints,
+            paper_settings=paper_settings,
             **config_kwargs,
         )
         result = _run_with_progress(run_bench, config)
@@ -183,19 +219,31 @@ def _render(result: BenchResult) -> None:
     from rich.text import Text
 
     console = stdout()
-    console.width = max(console.width, 40 + 24 * len(result.planners), 130)
+    console.width = max(console.width, 40 + 24 * len(result.planners), 180)
     summary = result.summary
     planners = result.planners
     groups = summary["groups"]
     cells = summary["results"]
     first = "distance" if summary["suite"] == "table" else "set"
+    scene = summary.get("scene", {})
+    free = scene.get("straight_free_fraction", {})
+    if "valid_state_fraction" in scene:
+        console.print(
+            f"scene: holding {scene.get('held_object') or 'nothing'}; valid: "
+            f"{100 * scene['valid_state_fraction']:.0f}% of uniform joint states, "
+            f"{100 * scene['valid_state_fraction_endpoints']:.0f}% with the endpoints' constraint "
+            f"({scene.get('endpoints')}); pairs: {summary.get('pairs')}"
+            + (", paper settings" if summary.get("paper_settings") else "")
+        )
     table = Table(title=Text(f"Table I: mean raw path length [rad] and successful paths (seed {summary['seed']})"))
     table.add_column(first)
+    if free:
+        table.add_column("straight\nfree", justify="right")
     for p in planners:
         table.add_column(f"{p}\navg path", justify="right")
         table.add_column("succ", justify="right")
     for g in groups:
-        row = [g]
+        row = [g] + ([_fmt(free.get(g), ".0%")] if free else [])
         for p in planners:
             c = cells[g][p]
             row += [_fmt(c["mean_path_length"], ".3f"), f"{c['solved']}/{c['runs']}"]
@@ -211,7 +259,9 @@ def _render(result: BenchResult) -> None:
         "med checks",
         "x",
         "med iter",
+        "θ-cut len",
         "simpl. len",
+        "rewires",
         "invalid",
         "certified",
     ):
@@ -228,7 +278,9 @@ def _render(result: BenchResult) -> None:
                 _fmt(c["median_collision_checks"], ".0f"),
                 _fmt(c["median_collision_checks_ratio"], ".2f"),
                 _fmt(c["median_iterations"], ".0f"),
+                _fmt(c["mean_postprocessed_length"], ".3f"),
                 _fmt(c["mean_simplified_length"], ".3f"),
+                _fmt(c["mean_rewires"], ".0f"),
                 str(c["invalid_paths"]),
                 f"{c['certified_paths']}/{c['solved']}",
             )

@@ -50,9 +50,33 @@ def test_unreachable_distance(tmp_path: Path) -> None:
 def test_distance_without_valid_pairs_after_bounded_attempts(tmp_path: Path) -> None:
     result = run(["-p", "psbirrt", "--distances", "12.9", *FAST], tmp_path)
     assert result.exit_code == 2
-    assert error_line(result).startswith(
-        "error: distance 12.9 rad: no valid start-goal pair found after 2000 start states x 20 directions (pair 1 of 1)"
+    assert error_line(result) == (
+        "error: distance 12.9 rad: no valid start-goal pair found: no valid pair from 2000 start states x 20 "
+        "directions (pair 1 of 1); use a shorter distance"
     )
+    result = run(["-p", "psbirrt", "--distances", "12.9", "--endpoints", "anywhere", *FAST], tmp_path)
+    assert result.exit_code == 2
+    assert error_line(result) == (
+        "error: distance 12.9 rad: no valid start-goal pair found: no valid goal from 2000 valid start states x 20 "
+        "directions (pair 1 of 1); use a shorter distance"
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--pairs", "bogus"], "error: --pairs 'bogus': valid: nontrivial, any"),
+        (["--endpoints", "nowhere"], "error: --endpoints 'nowhere': valid: over-table, anywhere"),
+        (
+            ["--held", "mug2"],
+            "error: --held 'mug2': not an object of scenario 'table_cleaning'; valid: none, tray1, tray2, mug",
+        ),
+    ],
+)
+def test_bad_table_protocol_options(args: list[str], message: str, tmp_path: Path) -> None:
+    result = run(["-p", "psbirrt", "--distances", "3.13", *args, *FAST], tmp_path)
+    assert result.exit_code == 2
+    assert error_line(result) == message
 
 
 def test_unreadable_moveit_file(tmp_path: Path) -> None:

@@ -56,8 +56,8 @@ def test_distance_beyond_the_box_diagonal_is_refused() -> None:
 def test_distance_without_valid_pairs_stops_after_bounded_attempts() -> None:
     with pytest.raises(
         NoPairError,
-        match=r"distance 1 rad: no valid start-goal pair found after 50 start "
-        r"states x 20 directions \(pair 1 of 2\)",
+        match=r"distance 1 rad: no valid start-goal pair found: only 0 valid start states in 50000 uniform "
+        r"draws \(pair 1 of 2\)",
     ):
         sample_pairs(lambda q: False, LOWER, UPPER, 1.0, 2, seed=0, max_attempts_per_pair=50)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
@@ -16,9 +17,17 @@ CONFIG = BenchConfig(
 
 
 def untimed(config: BenchConfig) -> list[dict[str, Any]]:
+    """The records without their timing columns, NaN as None (NaN never equals itself)."""
     result = run_bench(config)
     assert not result.interrupted and len(result.records) == 8
-    return [{k: v for k, v in asdict(r).items() if k not in TIMING_COLUMNS} for r in result.records]
+    return [
+        {
+            k: None if isinstance(v, float) and math.isnan(v) else v
+            for k, v in asdict(r).items()
+            if k not in TIMING_COLUMNS
+        }
+        for r in result.records
+    ]
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,6 @@ from planners import (
     RRTstarSettings,
     make_planner,
 )
-from planners.rrtstar import STAR_RANGE_CHECKS
 
 STAR = ["rrtstar", "birrtstar"]
 STAR_SETTINGS = [RRTstarSettings, BiRRTstarSettings]
@@ -69,25 +68,26 @@ def test_lazy_and_eager_build_the_same_valid_trees_lazy_checks_less(name: str, w
 
 @pytest.mark.parametrize("name", ["rrtstar", "birrtstar", "birrt", "psbirrt"])
 def test_default_range(name: str) -> None:
-    """Star planners: 15 checker resolutions per step; birrt/psbirrt keep OMPL's 0.2 x extent (as
-    RRTConnect, for a fair comparison). An explicit ``range`` always wins."""
+    """Every planner's default step is OMPL's 0.2 x extent (as RRTConnect and RRTstar, for fair
+    comparisons). An explicit ``range`` always wins."""
     world = free(7)
     _, si = world.simple_setup()
-    resolution = 0.02
-    planner = make_planner(name, si, checker=world.checker(resolution))
+    planner = make_planner(name, si, checker=world.checker(0.02))
     planner.setup()
     extent = float(np.linalg.norm(world.upper - world.lower))
-    expected = STAR_RANGE_CHECKS * resolution if name in STAR else 0.2 * extent
-    assert planner.range == pytest.approx(expected)  # type: ignore[attr-defined]
-    explicit = make_planner(name, si, {"range": 0.7}, checker=world.checker(resolution))
+    assert planner.range == pytest.approx(0.2 * extent)  # type: ignore[attr-defined]
+    explicit = make_planner(name, si, {"range": 0.7}, checker=world.checker(0.02))
     explicit.setup()
     assert explicit.range == pytest.approx(0.7)  # type: ignore[attr-defined]
 
 
-def test_star_default_range_is_documented() -> None:
+def test_star_defaults_are_ompls() -> None:
     for cls in STAR_SETTINGS:
         (info,) = (p for p in cls.describe() if p.name == "range")
-        assert info.default is None and "15 x the checker's edge resolution" in info.doc
-        assert cls().resolve_range(13.04, 0.01) == pytest.approx(0.15)
+        assert info.default is None and "0.2 x the space's maximum extent" in info.doc
+        defaults = cls()
+        assert defaults.use_k_nearest and defaults.delay_collision_checking and defaults.rewire_factor == 1.1
+        assert defaults.rewire_range is None and defaults.resolve_range(13.04, 0.01) == pytest.approx(0.2 * 13.04)
+    assert RRTstarSettings().goal_bias == 0.05
     assert BiRRTSettings().resolve_range(13.04, 0.01) == pytest.approx(0.2 * 13.04)
     assert PSBiRRTSettings().resolve_range(13.04, 0.01) == pytest.approx(0.2 * 13.04)

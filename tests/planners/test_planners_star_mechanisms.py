@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-from planner_toyworlds import World, free, wall_2d
+from planner_toyworlds import World, free, long_queries, spheres_7d, wall_2d
 
-from planners import BiRRTstarSettings, FunctionChecker
+from planners import BiRRTstarSettings, FunctionChecker, make_planner
 from planners.birrtstar import BiRRTstar
 from planners.rrtstar import rewiring_constants, star_extend
 from planners.sampling import InformedSampler, UniformSampler, phs_measure
@@ -153,3 +153,23 @@ def test_birrtstar_grows_and_rewires_both_trees() -> None:
     assert stats.counters.rewires > 0 and stats.counters.connections > 0
     for tree in planner.trees:
         assert np.any(tree.cost[: len(tree)] > 0) and np.count_nonzero(tree.parent[: len(tree)] < 0) == 1
+
+
+@pytest.mark.parametrize("name", ["rrtstar", "birrtstar"])
+def test_star_planners_rewire_and_improve_at_their_defaults_in_7d(name: str) -> None:
+    """At their default settings, in the Panda's 7-D joint box, the star planners rewire (before the
+    defaults were OMPL's, a 0.15 rad step also capped the rewiring radius and RRT* never rewired) and
+    their best cost falls after the first solution."""
+    world = spheres_7d(radius=2.3)
+    improved = 0
+    for k, (start, goal) in enumerate(long_queries(world, 3, 4.0, seed=3)):
+        ss, si = world.simple_setup(start, goal)
+        planner = make_planner(name, si, {"max_iterations": 300}, checker=world.checker(), seed=k)
+        ss.setPlanner(planner)
+        ss.solve(20.0)
+        assert ss.haveExactSolutionPath()
+        stats = planner.last_stats
+        assert stats.counters.rewires > 0 and stats.counters.parent_changes > 0, f"query {k}: {stats.counters}"
+        improved += stats.counters.cost_improvements > 0
+        assert stats.counters.cost_improvements == len(stats.best_cost_history) - 1
+    assert improved >= 2, f"the best cost fell after the first solution in only {improved} of 3 runs"
