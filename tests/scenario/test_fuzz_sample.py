@@ -7,6 +7,7 @@ range that docs/scenario-format.md documents for its key.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -55,7 +56,12 @@ def test_a_generated_command_line_fails_in_one_line(tmp_path: Path, index: int) 
     file = tmp_path / "scene.yaml"
     file.write_text(case.text or "", encoding="utf-8")
     args = [a.replace("{file}", str(file)).replace("{tmp}", str(tmp_path)) for a in case.args]
-    result = CliRunner().invoke(app, args)
+    cwd = os.getcwd()
+    os.chdir(tmp_path)  # options such as --out x write into the current folder
+    try:
+        result = CliRunner().invoke(app, args)
+    finally:
+        os.chdir(cwd)
     assert result.exit_code != 70, (args, result.stderr)
     if result.exit_code not in (0, 2) or not result.stderr.startswith("Usage:"):
         lines = result.stderr.splitlines()
