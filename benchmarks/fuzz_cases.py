@@ -607,8 +607,8 @@ def cli_case(rng: random.Random, i: int) -> Case:
         args += [opt, value]
     if command == "plan":
         args.append("--task-only")
-    if command == "bench":
-        args += ["--trials", "1", "--distances", "3.13", "-p", "birrt", "--out", "{tmp}/bench"]
+    if command == "bench":  # a small benchmark; given before the abused option so that the abuse wins
+        args[1:1] = ["--trials", "1", "--distances", "3.13", "-p", "birrt", "--out", "{tmp}/bench"]
     if rng.random() < 0.1:
         args.append(rng.choice(["--unknown", "--json", "--json --json", "extra"]))
     return Case(
