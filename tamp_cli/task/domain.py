@@ -15,11 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import unified_planning.model as upm
-
-from tamp_cli.scenario.model import Scenario
-from tamp_cli.scenario.relations import stacked_pairs
-from tamp_cli.task.sparse import SparseProblem
-from tamp_cli.task.up_terms import (
+from unified_planning.shortcuts import (
     BoolType,
     Fluent,
     Forall,
@@ -31,6 +27,10 @@ from tamp_cli.task.up_terms import (
     UserType,
     Variable,
 )
+
+from tamp_cli.scenario.model import Scenario
+from tamp_cli.scenario.relations import stacked_pairs
+from tamp_cli.task.sparse import SparseProblem
 
 
 @dataclass(frozen=True)
