@@ -10,6 +10,7 @@ import typer
 
 from tamp_cli import __version__
 from tamp_cli.commands.bench import bench_command
+from tamp_cli.commands.generate import generate_command
 from tamp_cli.commands.pddl import pddl_command
 from tamp_cli.commands.plan import plan_command
 from tamp_cli.commands.scenarios import app as scenarios_app
@@ -52,6 +53,7 @@ app.command("validate")(validate_command)
 app.command("schema")(schema_command)
 app.command("bench")(bench_command)
 app.add_typer(scenarios_app)
+app.command("generate")(generate_command)
 
 
 def _register_optional() -> None:

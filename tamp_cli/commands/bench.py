@@ -15,8 +15,8 @@ from tamp_cli.world.checkers import DEFAULT_CHECKER, check_checker_name
 if TYPE_CHECKING:
     from tamp_cli.bench import BenchResult
 
-_SUITE_TRIALS = {"table": 100, "mbm": 1}
-_SUITE_MAX_ITER = {"table": 1000, "mbm": None}
+_SUITE_TRIALS = {"table": 100, "mbm": 1, "scenes": 1}
+_SUITE_MAX_ITER = {"table": 1000, "mbm": None, "scenes": None}
 
 
 def _distances(text: str | None) -> tuple[float, ...] | None:
@@ -36,11 +36,13 @@ def bench_command(
         Path | None,
         typer.Argument(
             help="--suite mbm: a MotionBenchMaker set folder or a folder of sets (default: $TAMP_MBM_DIR, else the "
-            "shipped sample of three Panda sets).",
+            "shipped sample of three Panda sets); --suite scenes: a folder of scenario files.",
             show_default=False,
         ),
     ] = None,
-    suite: Annotated[str, typer.Option("--suite", help="table (fixed start-goal distances) or mbm.")] = "table",
+    suite: Annotated[
+        str, typer.Option("--suite", help="table (fixed start-goal distances), mbm, or scenes (tamp plan on scenes).")
+    ] = "table",
     planner: Annotated[
         list[str] | None,
         typer.Option(
@@ -127,6 +129,13 @@ def bench_command(
             "1000 iterations (unless --max-iter).",
         ),
     ] = False,
+    generate: Annotated[
+        int | None, typer.Option("--generate", help="scenes: generate N scenes (seed --seed) instead of a PATH.")
+    ] = None,
+    objects: Annotated[
+        str, typer.Option("--objects", help="scenes: objects per generated scene, N or MIN-MAX.")
+    ] = "1-8",
+    max_replans: Annotated[int, typer.Option("--max-replans", min=0, help="scenes: as tamp plan --max-replans.")] = 5,
 ) -> None:
     """Benchmark planners: Table I of the source paper (path length, successful paths) and more.
 
@@ -136,7 +145,16 @@ def bench_command(
         from tamp_cli.bench import PAPER_MAX_ITERATIONS, BenchConfig, Budget, default_out_dir, run_bench
 
         if suite not in _SUITE_TRIALS:
-            raise InputError(f"--suite {suite!r}: valid: mbm, table")
+            raise InputError(f"--suite {suite!r}: valid: mbm, scenes, table")
+        if suite == "scenes":
+            from tamp_cli.commands.bench_scenes import run_scenes_suite
+
+            run_scenes_suite(
+                path=path, generate=generate, objects=objects, seed=seed, planner=planner,
+                time_limit=time_limit if time_limit != 5.0 else None, max_replans=max_replans,
+                workers=workers, scheduler=scheduler, out=out or default_out_dir(suite), as_json=as_json,
+            )  # fmt: skip
+            return
         if path is not None and suite != "mbm":
             raise InputError(f"{path}: a PATH argument is only used with --suite mbm (use --scenario FILE)")
         check_seed(seed)
