@@ -19,7 +19,7 @@ from tamp_cli.generate.shapes import ObjectShape, draw_shape
 #: Objects per scene when not given.
 DEFAULT_OBJECTS = (1, 8)
 #: Chance that a scene stacks one object in a tray or on a box (when it has a carrier).
-STACK_PROBABILITY = 0.3
+STACK_PROBABILITY = 0.4
 #: Chance that a scene injects one fault.
 FAULT_PROBABILITY = 0.2
 #: Chance that a scene has a wipe goal.
@@ -80,10 +80,9 @@ def _draw(rng: np.random.Generator, n: int, name: str, seed: int, index: int) ->
     shapes = {nm: draw_shape(rng, nm.split("_", 1)[1]) for nm in names}  # type: ignore[arg-type]
     stacked = _choose_stack(rng, names, shapes)
     n_bins = int(rng.integers(1, min(3, n) + 1))
-    assignment = {nm: f"bin{int(rng.integers(n_bins)) + 1}" for nm in names}
-    for b in range(n_bins):  # every bin gets at least one object
-        if f"bin{b + 1}" not in assignment.values():
-            assignment[names[b]] = f"bin{b + 1}"
+    # Every bin gets at least one object: a random first n_bins objects go one to each bin.
+    shuffled = [str(nm) for nm in rng.permutation(names)]
+    assignment = {nm: f"bin{k + 1 if k < n_bins else int(rng.integers(n_bins)) + 1}" for k, nm in enumerate(shuffled)}
     per_bin = [[shapes[nm] for nm in names if assignment[nm] == f"bin{b + 1}"] for b in range(n_bins)]
     bins = draw.bins(per_bin)
     wipe = rng.random() < WIPE_PROBABILITY
