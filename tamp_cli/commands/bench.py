@@ -136,6 +136,9 @@ def bench_command(
         str, typer.Option("--objects", help="scenes: objects per generated scene, N or MIN-MAX.")
     ] = "1-8",
     max_replans: Annotated[int, typer.Option("--max-replans", min=0, help="scenes: as tamp plan --max-replans.")] = 5,
+    paper_runs: Annotated[
+        int, typer.Option("--paper-runs", min=0, help="scenes: runs of the paper scene, the time reference.")
+    ] = 3,
 ) -> None:
     """Benchmark planners: Table I of the source paper (path length, successful paths) and more.
 
@@ -153,6 +156,7 @@ def bench_command(
                 path=path, generate=generate, objects=objects, seed=seed, planner=planner,
                 time_limit=time_limit if time_limit != 5.0 else None, max_replans=max_replans,
                 workers=workers, scheduler=scheduler, out=out or default_out_dir(suite), as_json=as_json,
+                paper_runs=paper_runs,
             )  # fmt: skip
             return
         if path is not None and suite != "mbm":

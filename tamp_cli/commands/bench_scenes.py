@@ -24,6 +24,7 @@ def run_scenes_suite(
     scheduler: str | None,
     out: Path,
     as_json: bool,
+    paper_runs: int = 3,
 ) -> None:
     """Run the scene benchmark and print its summary (see :mod:`tamp_cli.bench.scenes`)."""
     from tamp_cli.bench.scenes import SceneBenchConfig, run_scene_bench
@@ -43,6 +44,7 @@ def run_scenes_suite(
         max_replans=max_replans,
         workers=workers,
         scheduler=scheduler,
+        paper_runs=paper_runs,
     )
     result = _with_progress(run_scene_bench, config)
     if as_json:

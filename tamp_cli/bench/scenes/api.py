@@ -69,10 +69,14 @@ def scene_jobs(config: SceneBenchConfig, out: Path) -> list[SceneJob]:
     if len({j.key for j in jobs}) != len(jobs):
         raise InputError("--suite scenes: two scenario files have the same name")
     n = max(config.paper_runs, 0)
-    for k in range(n):
-        at = round(k * len(jobs) / max(n - 1, 1)) + k if n > 1 else 0
-        jobs.insert(min(at, len(jobs)), job(f"paper-{k + 1}", default_scenario(), True))
-    return jobs
+    # Paper run k goes before scene round(k * L / (n - 1)): the first at the start, the last at the end.
+    before = [round(k * len(jobs) / (n - 1)) if n > 1 else 0 for k in range(n)]
+    ordered: list[SceneJob] = []
+    for i in range(len(jobs) + 1):
+        ordered += [job(f"paper-{k + 1}", default_scenario(), True) for k in range(n) if before[k] == i]
+        if i < len(jobs):
+            ordered.append(jobs[i])
+    return ordered
 
 
 def run_scene_bench(
