@@ -52,6 +52,28 @@ class Attachment(NamedTuple):
     quat_in_hand_xyzw: Quat
 
 
+class WorldState(NamedTuple):
+    """What :meth:`World.snapshot` records: the arm [rad], each finger [m], the grasp (object, its pose in
+    the hand frame) and the pose of every movable body that is not held [m]."""
+
+    q: tuple[float, ...]
+    fingers_m: float
+    grasp: tuple[str, Vec3, Quat] | None
+    poses: dict[str, tuple[Vec3, Quat]]
+
+
+class Transaction:
+    """A :meth:`World.preserved` block: the state it restores unless :meth:`keep` is called."""
+
+    def __init__(self, state: WorldState) -> None:
+        self.state = state
+        self.kept = False
+
+    def keep(self) -> None:
+        """Keep the world as the block leaves it."""
+        self.kept = True
+
+
 class World:
     """The Panda and its surroundings in a private PyBullet DIRECT client.
 
@@ -326,6 +348,46 @@ class World:
             att.quat_in_hand_xyzw,
         )
         pybullet.resetBasePositionAndOrientation(att.body, pos, quat, physicsClientId=self.client)
+
+    # --------------------------------------------------------------------------------- transactions
+    def snapshot(self) -> WorldState:
+        """The arm, the fingers, the grasp and every movable body's pose, to restore with :meth:`restore`."""
+        att = self.attached
+        grasp = (att.name, att.position_in_hand_m, att.quat_in_hand_xyzw) if att is not None else None
+        poses = {n: self.object_pose(n) for n in sorted(self.movable) if att is None or n != att.name}
+        return WorldState(tuple(self._q), self.finger_opening_m, grasp, poses)
+
+    def restore(self, state: WorldState) -> None:
+        """Put the world back into ``state`` (see :meth:`snapshot`)."""
+        self.detach()
+        for name, (pos, quat) in state.poses.items():
+            self.set_object_pose(name, pos, quat)
+        self.set_fingers(state.fingers_m)
+        self.set_joints(list(state.q))
+        if state.grasp is not None:
+            name, rel_pos, rel_quat = state.grasp
+            body = self.body_id(name)
+            self.attached = Attachment(name, body, rel_pos, rel_quat)
+            self._carry(self.attached)
+            self.env_version += 1
+            self.filters.refresh()
+
+    @contextmanager
+    def preserved(self) -> Iterator[Transaction]:
+        """A transaction: inside, edit the world freely; unless :meth:`Transaction.keep` was called, the
+        world is restored on leaving (also on an exception), so a failed attempt cannot leave it changed.
+
+        >>> with world.preserved() as tx:        # doctest: +SKIP
+        ...     motion = plan_the_pick()          # moves the arm, attaches the object
+        ...     if motion.ok:
+        ...         tx.keep()                     # the planning world now holds the object
+        """
+        tx = Transaction(self.snapshot())
+        try:
+            yield tx
+        finally:
+            if not tx.kept:
+                self.restore(tx.state)
 
     # -------------------------------------------------------------------------------------- physics
     @contextmanager
