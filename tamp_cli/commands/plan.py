@@ -88,7 +88,7 @@ def plan_command(
             print_json(report.as_dict())
         else:
             view.summary(report)
-        if report.status != "success":
+        if not report.succeeded:
             raise abort(report.message, EXIT_NO_PLAN)
 
 
@@ -99,42 +99,42 @@ class _TerminalView:
         self.enabled = enabled
         self.out = stdout()
 
-    def on_event(self, kind: str, data: Any) -> None:
+    def on_event(self, event: Any) -> None:
+        from tamp_cli.run.events import ActionEvent, FaultEvent, GoalEvent, PlanEvent, ReplanEvent, StepStatus
+
         if not self.enabled:
             return
-        if kind == "plan":
-            plan = data["plan"]
-            title = "task plan" if data["attempt"] == 0 else f"new task plan (attempt {data['attempt'] + 1})"
-            self.out.print(f"{title}: {len(plan)} steps, {plan.planner}, {plan.time_s:.2f} s")
-            for i, action in enumerate(plan.actions, start=1):
-                self.out.print(f"  {i:>2}. {action}")
-        elif kind == "action":
-            a = data
-            if a.status == "symbolic":
+        match event:
+            case PlanEvent(attempt=attempt, plan=plan):
+                title = "task plan" if attempt == 0 else f"new task plan (attempt {attempt + 1})"
+                self.out.print(f"{title}: {len(plan)} steps, {plan.planner}, {plan.time_s:.2f} s")
+                for i, action in enumerate(plan.actions, start=1):
+                    self.out.print(f"  {i:>2}. {action}")
+            case ActionEvent(entry=a) if a.status is StepStatus.SYMBOLIC:
                 self.out.print(f"  [{a.index + 1:>2}] {a.action:<34} symbolic")
-                return
-            line = (
-                f"  [{a.index + 1:>2}] {a.action:<34} {a.planner:<14} {a.planning_time_s:6.2f} s "
-                f"{a.path_length_rad:6.2f} rad {a.collision_checks:>7} checks  {a.status}"
-            )
-            if a.unplanned_contacts:
-                line += f"  ({a.unplanned_contacts} unplanned contacts)"
-            self.out.print(line)
-            if a.message and a.status != "ok":
-                self.out.print(f"       {a.message}")
-        elif kind == "replan":
-            added = f"; added {', '.join(data['added'])}" if data["added"] else ""
-            self.out.print(f"replanning: {data['reason']}{added}")
-        elif kind == "fault":
-            self.out.print(f"  injected fault: {data['object']} slipped out of the gripper during {data['action']}")
-        elif kind == "goal":
-            mark = "verified" if data.passed else "NOT verified"
-            self.out.print(f"  goal {data.goal:<24} {mark}: {data.message}")
+            case ActionEvent(entry=a):
+                line = (
+                    f"  [{a.index + 1:>2}] {a.action:<34} {a.planner:<14} {a.planning_time_s:6.2f} s "
+                    f"{a.path_length_rad:6.2f} rad {a.collision_checks:>7} checks  {a.status.value}"
+                )
+                if a.unplanned_contacts:
+                    line += f"  ({a.unplanned_contacts} unplanned contacts)"
+                self.out.print(line)
+                if a.message and a.status is not StepStatus.OK:
+                    self.out.print(f"       {a.message}")
+            case ReplanEvent(reason=reason, added=added):
+                extra = f"; added {', '.join(added)}" if added else ""
+                self.out.print(f"replanning: {reason}{extra}")
+            case FaultEvent(object=obj, action=action):
+                self.out.print(f"  injected fault: {obj} slipped out of the gripper during {action}")
+            case GoalEvent(check=check):
+                mark = "verified" if check.passed else "NOT verified"
+                self.out.print(f"  goal {check.goal:<24} {mark}: {check.message}")
 
     def summary(self, report: Any) -> None:
         t = report.times_s
         self.out.print(
-            f"{report.status}: {report.message} (task {t['task']:.1f} s, motion {t['motion']:.1f} s, "
+            f"{report.status.value}: {report.message} (task {t['task']:.1f} s, motion {t['motion']:.1f} s, "
             f"execution {t['execution']:.1f} s; {len(report.contacts)} unplanned contacts; "
             f"{report.replans} replans)"
         )

@@ -298,6 +298,37 @@ class PhysicsExecutor:
         self.finger_force_n = self.settings.finger_force_n
         return name
 
+    def moving_objects(self) -> list[str]:
+        """Movable bodies (not the held one) faster than the rest speeds, sorted."""
+        s, c = self.settings, self.world.client
+        moving = []
+        for name in sorted(self.world.movable - {self.held or ""}):
+            lin, ang = pybullet.getBaseVelocity(self.world.body_id(name), physicsClientId=c)
+            if (
+                float(np.linalg.norm(lin)) >= s.rest_speed_m_s
+                or float(np.linalg.norm(ang)) >= s.rest_angular_speed_rad_s
+            ):
+                moving.append(name)
+        return moving
+
+    def wait_until_at_rest(self, max_steps: int, *, on_frame: FrameCallback | None = None) -> bool:
+        """Hold the arm and step physics until no object moves (at most ``max_steps``); True when at rest."""
+        self.start()
+        self._on_frame = on_frame
+        try:
+            still = 0
+            for _ in range(max_steps):
+                if self.moving_objects():
+                    still = 0
+                else:
+                    still += 1
+                    if still >= self.settings.rest_steps:
+                        return True
+                self.step()
+            return not self.moving_objects()
+        finally:
+            self._on_frame = None
+
     def step(self, n: int = 1) -> None:
         """Advance physics ``n`` steps, applying the current motor commands, monitors and frame callback."""
         w, c, s = self.world, self.world.client, self.settings

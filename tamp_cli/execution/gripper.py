@@ -130,9 +130,20 @@ def close(ex: PhysicsExecutor, seg: Segment, outcome: SegmentOutcome) -> None:
 
 
 def open_and_release(ex: PhysicsExecutor, seg: Segment, outcome: SegmentOutcome) -> None:
-    """Release ``seg.obj``, open the fingers and wait until it rests; sets ``outcome.status``."""
-    assert seg.obj is not None
+    """Release ``seg.obj``, open the fingers and wait until it rests; sets ``outcome.status``.
+
+    With no ``seg.obj`` the fingers only open (backing off after a grasp that did not hold). A released
+    object still moving after ``release_max_steps`` is ``STILL_MOVING``: a note, not a failure.
+    """
     s = ex.settings
+    if seg.obj is None:
+        ex.finger_target_m = min(seg.finger_opening_m, FINGER_URDF_MAX_M)
+        ex.finger_force_n = s.finger_force_n
+        for _ in range(s.grasp_max_steps):
+            ex.step()
+            if float(np.max(np.abs(ex.finger_positions() - ex.finger_target_m))) < 1e-3:
+                return
+        return
     if ex.held != seg.obj:
         outcome.status = SegmentStatus.NOT_HELD
         outcome.message = f"cannot release {seg.obj}: the hand holds {ex.held or 'nothing'}"
@@ -152,6 +163,6 @@ def open_and_release(ex: PhysicsExecutor, seg: Segment, outcome: SegmentOutcome)
         still = still + 1 if resting and opened else 0
         if still >= s.rest_steps:
             return
-    if outcome.ok:
-        outcome.status = SegmentStatus.NOT_AT_REST
+    if outcome.status is SegmentStatus.OK:
+        outcome.status = SegmentStatus.STILL_MOVING
         outcome.message = f"{seg.obj} was still moving {s.release_max_steps} steps after its release"

@@ -12,13 +12,17 @@ from tamp_cli.motion.trajectory import Segment
 
 
 class SegmentStatus(enum.Enum):
-    """How a segment ended (unplanned contacts are reported separately)."""
+    """How a segment ended (unplanned contacts are reported separately).
+
+    ``STILL_MOVING`` is not a failure: a released object was still moving when the bounded wait ended (a
+    can rolling in its bin). Whether that matters is judged on the task-level facts (is it in its bin?).
+    """
 
     OK = "ok"
+    STILL_MOVING = "still_moving"
     NOT_SETTLED = "not_settled"
     GRASP_FAILED = "grasp_failed"
     NOT_HELD = "not_held"
-    NOT_AT_REST = "not_at_rest"
 
 
 @dataclass
@@ -58,8 +62,8 @@ class SegmentOutcome:
 
     @property
     def ok(self) -> bool:
-        """True when the segment ended as planned (contacts aside)."""
-        return self.status is SegmentStatus.OK
+        """True when the segment ended as planned (contacts aside; a released object may still move)."""
+        return self.status in (SegmentStatus.OK, SegmentStatus.STILL_MOVING)
 
 
 @dataclass

@@ -7,12 +7,14 @@ primitives in :mod:`tamp_cli.motion.actions` assemble, and records every motion 
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import pybullet
 from numpy.typing import NDArray
 
 from tamp_cli.geometry import Quat, Vec3
@@ -20,11 +22,14 @@ from tamp_cli.motion.cartesian import CartesianResult, follow_line
 from tamp_cli.motion.ompl_query import MotionResult, MotionStatus, path_length, plan_motion
 from tamp_cli.world.acm import Allowance
 from tamp_cli.world.collision import CollisionChecker
-from tamp_cli.world.ik import IKResult, solve_ik
+from tamp_cli.world.ik import IKResult, IKStatus, solve_ik
 from tamp_cli.world.recheck.verifier import PathVerifier
+from tamp_cli.world.robot import HOME_Q
 from tamp_cli.world.world import World
 
 FloatArray = NDArray[np.float64]
+
+_IK_RANK = {IKStatus.OK: 0, IKStatus.IN_COLLISION: 1, IKStatus.JOINT_LIMITS: 2, IKStatus.NO_CONVERGENCE: 3}
 
 #: Resolution of the independent re-check of every path before execution [rad].
 RECHECK_RESOLUTION_RAD = 0.005
@@ -64,6 +69,18 @@ class FailureKind(enum.Enum):
     NO_CANDIDATE = "no_candidate"
 
 
+class Stage(enum.Enum):
+    """Which part of a primitive failed (with :class:`FailureKind`, the failure's class in benchmarks)."""
+
+    GRASP = "grasp"  # no grasp candidate, or none with a collision-free grasp pose
+    APPROACH = "approach"  # moving to a grasp: the free move, the approach or the lift
+    RELEASE = "release"  # no release pose above the bin, or no transfer to one
+    WIPE = "wipe"  # reaching, lowering onto, stroking or leaving the wipe area
+    PUT_BACK = "put_back"  # putting the sponge back where it was
+    RECOVER = "recover"  # backing off from a contact before the next motion
+    HOME = "home"  # the final return home
+
+
 @dataclass
 class MotionFailure:
     """An action that could not be turned into motion.
@@ -72,11 +89,25 @@ class MotionFailure:
         kind: the category.
         message: one line for the terminal, naming the object, the action and what was tried.
         blockers: movable bodies found in the way (IK or paths collided with them), most frequent first.
+        stage: which part of the primitive failed.
     """
 
     kind: FailureKind
     message: str
     blockers: list[str] = field(default_factory=list)
+    stage: Stage = Stage.APPROACH
+
+    @property
+    def cause(self) -> str:
+        """``stage:kind``, e.g. ``release:unreachable`` (how benchmarks group failures)."""
+        return f"{self.stage.value}:{self.kind.value}"
+
+
+class QueryKind(enum.Enum):
+    """What a motion query planned."""
+
+    JOINT = "joint"  # a joint-space path (OMPL)
+    CARTESIAN = "cartesian"  # a straight tool line (IK waypoints)
 
 
 @dataclass(frozen=True)
@@ -85,7 +116,7 @@ class QueryRecord:
 
     action_index: int
     label: str
-    kind: str
+    kind: QueryKind
     status: str
     planner: str
     planning_time_s: float
@@ -94,7 +125,7 @@ class QueryRecord:
     message: str = ""
 
     def as_dict(self) -> dict[str, Any]:
-        return dict(self.__dict__)
+        return {**self.__dict__, "kind": self.kind.value}
 
 
 class MotionContext:
@@ -124,18 +155,47 @@ class MotionContext:
         self._n_queries += 1
         return self.settings.seed * 1000 + self._n_queries
 
-    def ik(self, position: Vec3, quat: Quat, q_hint: FloatArray | None) -> IKResult:
-        """IK for a key pose with the configured number of seeds."""
-        return solve_ik(
-            self.world, self.checker, position, quat, seeds=self.settings.ik_seeds, rng=self.rng, q_hint=q_hint
-        )
+    def ik(self, position: Vec3, quat: Quat, q_hint: FloatArray | None, *, aimed_first: bool = False) -> IKResult:
+        """IK for a key pose: from ``q_hint`` (e.g. where the arm is), then from :meth:`aimed` (the home
+        posture turned towards the target), then from random seeds. ``aimed_first`` swaps the first two:
+        the canonical posture first, for poses that long straight lines start from (wipe strokes)."""
+        hints = [q_hint, self.aimed(position)] if q_hint is not None else [self.aimed(position)]
+        if aimed_first:
+            hints.reverse()
+        best: IKResult | None = None
+        for k, hint in enumerate(hints):
+            last = k == len(hints) - 1
+            seeds = max(1, self.settings.ik_seeds - 2 * (len(hints) - 1)) if last else 2
+            result = solve_ik(self.world, self.checker, position, quat, seeds=seeds, rng=self.rng, q_hint=hint)
+            if result.status is IKStatus.OK:
+                return result
+            if best is None or _IK_RANK[result.status] < _IK_RANK[best.status]:
+                best = result
+        assert best is not None
+        return best
+
+    def aimed(self, target: Vec3) -> FloatArray:
+        """The home posture with joint 1 turned so the arm faces ``target`` (within joint 1's range)."""
+        base_pos, base_quat = self.world.spec.base_position_m, self.world.spec.base_quat_xyzw
+        inv_pos, inv_quat = pybullet.invertTransform(base_pos, base_quat)
+        local, _ = pybullet.multiplyTransforms(inv_pos, inv_quat, target, (0.0, 0.0, 0.0, 1.0))
+        q = np.array(HOME_Q, dtype=float)
+        q[0] = float(np.clip(math.atan2(local[1], local[0]), self.checker.lower[0], self.checker.upper[0]))
+        return q
 
     def line(
         self, action_index: int, label: str, q_start: FloatArray, points: list[Vec3], quat: Quat
     ) -> CartesianResult:
-        """Follow a tool polyline from ``q_start`` (see :func:`follow_line`) and re-check it independently."""
+        """Follow a tool polyline from ``q_start`` (see :func:`follow_line`) and re-check it independently.
+
+        Like every query of the context, it leaves the planning world's arm where it was.
+        """
         before = self.checker.n_state_checks
-        result = follow_line(self.world, self.checker, q_start, points, quat, rng=self.rng)
+        q_before = self.world.joints()
+        try:
+            result = follow_line(self.world, self.checker, q_start, points, quat, rng=self.rng)
+        finally:
+            self.world.set_joints(q_before)
         if result.ok and result.path is not None:
             ok, why = self.recheck(result.path)
             if not ok:
@@ -144,7 +204,7 @@ class MotionContext:
             QueryRecord(
                 action_index,
                 label,
-                "cartesian",
+                QueryKind.CARTESIAN,
                 "solved" if result.ok else "failed",
                 "ik",
                 0.0,
@@ -159,25 +219,19 @@ class MotionContext:
         """Plan a joint-space path with the configured planner; the result is re-checked independently.
 
         A path that the independent check rejects is planned again with the next seed, at most
-        :data:`RECHECK_RETRIES` times; every attempt is recorded.
+        :data:`RECHECK_RETRIES` times; every attempt is recorded. The planning world's arm is left where it was.
         """
-        for _ in range(1 + RECHECK_RETRIES):
-            result = plan_motion(
-                self.checker,
-                q_start,
-                q_goal,
-                planner=self.settings.planner,
-                time_limit_s=self.settings.time_limit_s,
-                seed=self.next_seed(),
-                params=self.settings.params,
-                independent_check=self.recheck,
-                describe_collision=self.describe,
-            )
+        q_before = self.world.joints()
+        for attempt in range(1 + RECHECK_RETRIES):
+            try:
+                result = self._plan_once(q_start, q_goal)
+            finally:
+                self.world.set_joints(q_before)
             self.records.append(
                 QueryRecord(
                     action_index,
-                    label,
-                    "joint",
+                    label if attempt == 0 else f"{label} (again)",
+                    QueryKind.JOINT,
                     result.status.value,
                     result.planner,
                     result.planning_time_s,
@@ -190,10 +244,27 @@ class MotionContext:
                 break
         return result
 
+    def _plan_once(self, q_start: FloatArray, q_goal: FloatArray) -> MotionResult:
+        return plan_motion(
+            self.checker,
+            q_start,
+            q_goal,
+            planner=self.settings.planner,
+            time_limit_s=self.settings.time_limit_s,
+            seed=self.next_seed(),
+            params=self.settings.params,
+            independent_check=self.recheck,
+            describe_collision=self.describe,
+        )
+
     def recheck(self, path: FloatArray) -> tuple[bool, str]:
         """The independent check of a path: the finer sampled re-check (a different code path from the
         planner's checker), then the edge certificate (:mod:`tamp_cli.world.recheck`)."""
-        verdict = self.verifier.check(path)
+        q = self.world.joints()
+        try:
+            verdict = self.verifier.check(path)
+        finally:
+            self.world.set_joints(q)
         return verdict.ok, verdict.reason
 
     def describe(self, q: FloatArray) -> str:

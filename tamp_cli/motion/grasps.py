@@ -1,29 +1,32 @@
 """Grasp candidates for the Panda's parallel gripper, generated from the object's shape and checked by rays.
 
 All grasps are top-down: the tool frame (``panda_grasptarget``) points its z axis down, and the fingers
-close along its y axis. Two families:
+close along its y axis. Two families, tried in this order:
 
 * **across** grasps straddle the whole object along one horizontal axis that is narrower than the open
-  gripper (blocks, cans, the mug's body, the sponge);
+  gripper (blocks, the mug's body, the sponge). They pass through the object's frame: a cylinder's axis,
+  a box's centre. (A grasp of a solid cylinder off its axis lets one finger land on the cylinder.)
 * **rim** grasps straddle one wall of an object too wide for the gripper (the trays): the tool sits just
   inside the bounding box's edge and the fingers close across the wall.
 
 A candidate survives only if PyBullet rays confirm the geometry in the current world: the line between
-the finger pads hits the object (there is something to hold) and nothing else, and the vertical lanes the
-fingers descend through are free down to the grasp height (the fingers do not land on the object, a
-neighbour or the table).
+the finger pads hits the object (there is something to hold) and nothing else, and the whole footprint of
+each finger pad (a 3 x 3 grid of vertical rays over its thickness and width) is free on the way down to
+the grasp height: a finger may not land on the object, a neighbour or the table. The rays see through
+the robot and the object it holds (``ignore``): an arm waiting above the object is not in the way.
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Collection
 from dataclasses import dataclass
-from typing import Any
 
 import pybullet
 
 from tamp_cli.geometry import Quat, Vec3
+from tamp_cli.motion.rays import cast
 
 #: Each finger opens 0.04 m (pybullet_data's URDF limit): 0.08 m between the pads.
 MAX_OPENING_M = 0.04
@@ -31,10 +34,17 @@ MAX_OPENING_M = 0.04
 FINGER_CLEARANCE_M = 0.006
 #: How deep the tool centre goes below the object's top [m] (the pads are about 2 cm tall above it).
 GRASP_DEPTH_M = 0.02
-#: Half the thickness of a finger in its closing direction [m], for the descent lanes.
-FINGER_HALF_THICKNESS_M = 0.01
+#: The open finger pad's extent from the tool centre along the closing axis [m] (inner face to outer
+#: face, measured on pybullet_data's Panda with Bullet's collision margin).
+PAD_SPAN_M = (0.040, 0.057)
+#: Half the finger pad's width across the closing axis [m].
+PAD_HALF_WIDTH_M = 0.0115
+#: The fingertips reach this far below the tool centre [m].
+FINGERTIP_BELOW_TCP_M = 0.008
 #: Lowest the tool centre may go above the supporting surface [m] (fingertips reach 7 mm below it).
 MIN_HEIGHT_ABOVE_SUPPORT_M = 0.012
+#: Kinds of objects whose walls a rim grasp may take (hollow containers).
+RIM_KINDS = frozenset({"urdf"})
 
 
 @dataclass(frozen=True)
@@ -47,7 +57,7 @@ class Grasp:
         closing_dir: unit vector (x, y, 0) along which the fingers close.
         width_m: extent of the object between the pads [m].
         family: ``across`` or ``rim``.
-        label: readable description, e.g. ``across y, yaw 90°``.
+        label: readable description, e.g. ``across 90 deg``.
     """
 
     position_m: Vec3
@@ -75,12 +85,15 @@ def grasp_candidates(
     kind: str,
     support_z: float,
     blockers: Counter[int] | None = None,
+    *,
+    ignore: Collection[int] = (),
 ) -> list[Grasp]:
     """Top-down grasps of ``body`` (its declared bounding-box ``size_m`` and ``kind``), best first.
 
     ``support_z`` is the height of the surface the object rests on [m]; grasps never reach below it.
-    Across grasps come first (narrowest hold first), then rim grasps. Bodies found in the fingers' lanes
-    of rejected candidates are counted into ``blockers`` (body id -> candidates they blocked).
+    Across grasps come first (narrowest hold first), then rim grasps (only for :data:`RIM_KINDS`). Bodies
+    found in the finger pads' way of rejected candidates are counted into ``blockers`` (body id ->
+    candidates they blocked); ``ignore`` are bodies the rays see through (the robot, the held object).
     """
     pos, quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=client)
     lo, hi = pybullet.getAABB(body, physicsClientId=client)
@@ -90,10 +103,11 @@ def grasp_candidates(
     z = max(top - min(GRASP_DEPTH_M, 0.5 * height), support_z + MIN_HEIGHT_ABOVE_SUPPORT_M)
     centres = [(pos[0], pos[1])]
     aabb_centre = (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]))
-    if math.dist(aabb_centre, centres[0]) > 1e-3:
+    if kind in RIM_KINDS and math.dist(aabb_centre, centres[0]) > 1e-3:
         centres.append(aabb_centre)
     limit = 2 * (MAX_OPENING_M - FINGER_CLEARANCE_M)
     n_axes = 4 if kind == "cylinder" else 2
+    probe = _Probe(client, body, set(ignore), blockers)
     across: list[Grasp] = []
     for cx, cy in centres:
         for k in range(n_axes):
@@ -101,11 +115,13 @@ def grasp_candidates(
             for flip in (0.0, math.pi):
                 closing = axis_yaw + flip
                 d = (math.cos(closing), math.sin(closing))
-                width = _probe(client, body, (cx, cy, z), d, blockers)
+                width = probe.width((cx, cy, z), d)
                 if width is not None and width <= limit:
                     label = f"across {math.degrees(k * math.pi / n_axes):.0f} deg" + (" flipped" if flip else "")
                     across.append(Grasp((cx, cy, z), top_down_quat(closing), d, width, "across", label))
     across.sort(key=lambda g: g.width_m)
+    if kind not in RIM_KINDS:
+        return across
     # Rim grasps: straddle one wall, the tool just inside the declared bounding box's edge.
     rim: list[Grasp] = []
     half = (0.5 * size_m[0], 0.5 * size_m[1])
@@ -119,50 +135,62 @@ def grasp_candidates(
             for flip in (0.0, math.pi):
                 closing = normal_yaw + flip
                 d = (math.cos(closing), math.sin(closing))
-                width = _probe(client, body, p, d, blockers)
+                width = probe.width(p, d)
                 if width is not None and width <= limit:
                     label = f"rim side {side} inset {inset * 1000:.0f} mm" + (" flipped" if flip else "")
                     rim.append(Grasp(p, top_down_quat(closing), d, width, "rim", label))
     return across + rim
 
 
-def _probe(
-    client: int, body: int, tcp: Vec3, closing: tuple[float, float], blockers: Counter[int] | None = None
-) -> float | None:
-    """Width of ``body`` between the pads [m] if the grasp geometry holds, else None.
-
-    The closing line (probed at two heights along the pads) must hit ``body`` first from both sides, and
-    the vertical lanes the fingers descend through must be free of every body down to the tool centre.
-    """
-    x, y, z = tcp
+def pad_lane_points(tcp: Vec3, closing: tuple[float, float]) -> list[tuple[float, float]]:
+    """x y of the vertical rays that cover both open finger pads of a grasp at ``tcp`` (3 x 3 per pad)."""
+    x, y, _ = tcp
     dx, dy = closing
-    reach = MAX_OPENING_M + FINGER_HALF_THICKNESS_M
-    starts: list[Any] = []
-    ends: list[Any] = []
-    for dz in (0.004, 0.010):
-        a = (x - reach * dx, y - reach * dy, z + dz)
-        b = (x + reach * dx, y + reach * dy, z + dz)
-        starts += [a, b]
-        ends += [b, a]
-    lane = MAX_OPENING_M + 0.5 * FINGER_HALF_THICKNESS_M
-    for s in (-1.0, 1.0):
-        fx, fy = x + s * lane * dx, y + s * lane * dy
-        for off in (-0.008, 0.008):  # across the finger's width
-            px, py = fx - off * dy, fy + off * dx
+    points = []
+    for sign in (-1.0, 1.0):
+        for along in (PAD_SPAN_M[0] + 0.001, 0.5 * (PAD_SPAN_M[0] + PAD_SPAN_M[1]), PAD_SPAN_M[1]):
+            for across in (-PAD_HALF_WIDTH_M, 0.0, PAD_HALF_WIDTH_M):
+                points.append((x + sign * along * dx - across * dy, y + sign * along * dy + across * dx))
+    return points
+
+
+class _Probe:
+    """Ray checks of one object's candidate grasps."""
+
+    def __init__(self, client: int, body: int, ignore: set[int], blockers: Counter[int] | None) -> None:
+        self.client, self.body, self.ignore, self.blockers = client, body, ignore, blockers
+
+    def width(self, tcp: Vec3, closing: tuple[float, float]) -> float | None:
+        """Width of the object between the pads [m] if the grasp geometry holds, else None.
+
+        The closing line (probed at two heights along the pads) must hit the object first from both sides,
+        and every ray over the finger pads' footprints must be free from 15 cm above the tool centre down
+        to the fingertips.
+        """
+        x, y, z = tcp
+        dx, dy = closing
+        reach = PAD_SPAN_M[1]
+        starts: list[Vec3] = []
+        ends: list[Vec3] = []
+        for dz in (0.004, 0.010):
+            a = (x - reach * dx, y - reach * dy, z + dz)
+            b = (x + reach * dx, y + reach * dy, z + dz)
+            starts += [a, b]
+            ends += [b, a]
+        for px, py in pad_lane_points(tcp, closing):
             starts.append((px, py, z + 0.15))
-            ends.append((px, py, z - 0.005))
-    hits = pybullet.rayTestBatch(starts, ends, physicsClientId=client)
-    in_lanes = {h[0] for h in hits[4:] if h[0] != -1}
-    if in_lanes:
-        if blockers is not None:
-            blockers.update(in_lanes - {body})
+            ends.append((px, py, z - FINGERTIP_BELOW_TCP_M))
+        hits = cast(self.client, starts, ends, self.ignore)
+        in_lanes = {h.body for h in hits[4:] if h.body != -1}
+        if in_lanes:
+            if self.blockers is not None:
+                self.blockers.update(in_lanes - {self.body})
+            return None
+        for i in (0, 2):
+            fwd, back = hits[i], hits[i + 1]
+            if fwd.body == self.body and back.body == self.body:
+                return max(0.0, 2 * reach * (1.0 - fwd.fraction - back.fraction))
         return None
-    for i in (0, 2):
-        fwd, back = hits[i], hits[i + 1]
-        if fwd[0] == body and back[0] == body:
-            # Hit fractions along the 2*reach line from each end.
-            return max(0.0, 2 * reach * (1.0 - float(fwd[2]) - float(back[2])))
-    return None
 
 
 def pose_above(position_m: Vec3, quat_xyzw: Quat, height_m: float) -> tuple[Vec3, Quat]:

@@ -212,7 +212,7 @@ def plan_motion(
     simplify_time = 0.0
     if simplify:
         t1 = time.perf_counter()
-        setup.simplifySolution(max(0.05, min(1.0, float(time_limit_s))))
+        simplify_path(si, setup.getSolutionPath())
         simplify_time = time.perf_counter() - t1
     path = _path_array(setup.getSolutionPath(), len(start))
     # Keep the exact query endpoints (simplification never moves them, but guard the float round trip).
@@ -238,6 +238,20 @@ def plan_motion(
         raw_length_rad=path_length(raw),
         collision_checks=int(checker.n_state_checks) - checks_before,
     )
+
+
+def simplify_path(si: Any, path: Any) -> None:
+    """Shorten ``path`` in place with OMPL's ``PathSimplifier``: remove vertices, shortcut, remove again.
+
+    A fixed sequence of steps rather than ``SimpleSetup.simplifySolution(seconds)``, whose result depends on
+    how much the machine could do in those seconds; this one depends only on the seed.
+    """
+    from ompl import geometric as og
+
+    simplifier = og.PathSimplifier(si)
+    simplifier.reduceVertices(path)
+    simplifier.partialShortcutPath(path)
+    simplifier.reduceVertices(path)
 
 
 def _path_array(path: Any, dof: int) -> FloatArray:

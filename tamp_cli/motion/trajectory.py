@@ -20,7 +20,8 @@ class SegmentKind(enum.Enum):
     * ``CARTESIAN``: a straight line of the tool in task space, followed by IK (approach, lift, retreat).
     * ``WIPE``: a Cartesian coverage stroke with the sponge on the table; execution tracks coverage.
     * ``CLOSE``: close the fingers on ``obj`` and hold it (``path`` is the single configuration).
-    * ``OPEN``: open the fingers and let ``obj`` go (``path`` is the single configuration).
+    * ``OPEN``: open the fingers and let ``obj`` go (``path`` is the single configuration); with no ``obj``,
+      only open them (backing off after a grasp that did not hold).
     """
 
     FREE = "free"
@@ -59,8 +60,8 @@ class Segment:
     def __post_init__(self) -> None:
         if self.path.ndim != 2 or self.path.shape[1] != 7 or len(self.path) < 1:
             raise ValueError(f"segment path must have shape (N >= 1, 7), got {self.path.shape}")
-        if self.kind in (SegmentKind.CLOSE, SegmentKind.OPEN) and self.obj is None:
-            raise ValueError(f"a {self.kind.value} segment needs the object it grasps or releases")
+        if self.kind is SegmentKind.CLOSE and self.obj is None:
+            raise ValueError("a close segment needs the object it grasps")
 
     @property
     def start(self) -> FloatArray:

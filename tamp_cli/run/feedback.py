@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 from tamp_cli.execution.verify import Relation, locate
 from tamp_cli.motion.context import MotionFailure
 from tamp_cli.scenario.model import Scenario
+from tamp_cli.task.actions import spec_of
 from tamp_cli.task.domain import TaskFacts
 from tamp_cli.task.solve import TaskAction
 from tamp_cli.world.world import World
@@ -22,19 +23,8 @@ CLEAN_COVERAGE = 0.95
 
 
 def apply_effects(facts: TaskFacts, action: TaskAction) -> TaskFacts:
-    """The facts after ``action`` as the task plan expects them."""
-    name, args = action.name, action.args
-    if name == "pick":
-        return replace(facts, holding=args[0])
-    if name == "place":
-        return replace(facts, holding=None, in_bin={**facts.in_bin, args[0]: args[1]})
-    if name == "allow_next_pick":
-        return replace(facts, ready=facts.ready | {args[0]})
-    if name == "allow_wiping":
-        return replace(facts, wiping_allowed=True)
-    if name == "wipe":
-        return replace(facts, clean=True)
-    return facts
+    """The facts after ``action`` as the task plan expects them (the action table's effect)."""
+    return spec_of(action.name).effect(facts, action.args)
 
 
 @dataclass(frozen=True)
@@ -119,9 +109,10 @@ def explain_failure(
     A blocker counts only while it is still on the table (not in a bin) and the pair is new: the same
     explanation twice would send the task planner round in circles.
     """
-    if action.name not in ("pick", "wipe") or not failure.blockers:
+    grasps = spec_of(action.name).grasps
+    if grasps is None or not failure.blockers:
         return None
-    target = action.args[0] if action.name == "pick" else scenario.tools.sponge.name
+    target = grasps(action.args)
     movable = {o.name for o in scenario.objects}
     if target not in movable:
         return None

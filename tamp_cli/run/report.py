@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import platform
 import sys
 from dataclasses import asdict, dataclass, field
@@ -12,6 +13,7 @@ from typing import Any
 from tamp_cli import __version__
 from tamp_cli.atomic import write_json
 from tamp_cli.motion.trajectory import Segment, SegmentKind
+from tamp_cli.run.events import RunStatus, StepStatus
 from tamp_cli.world.acm import Allowance, grasp
 
 REPORT_SCHEMA = 1
@@ -36,7 +38,7 @@ class ActionReport:
     attempt: int
     index: int
     action: str
-    status: str  # "ok", "symbolic", "motion_failed", "execution_failed", "diverged"
+    status: StepStatus
     message: str = ""
     planner: str = ""
     planning_time_s: float = 0.0
@@ -69,7 +71,7 @@ class RunReport:
     seed: int
     options: dict[str, Any]
     versions: dict[str, str] = field(default_factory=versions)
-    status: str = "running"  # "success", "failed"
+    status: RunStatus = RunStatus.RUNNING
     message: str = ""
     attempts: list[AttemptReport] = field(default_factory=list)
     actions: list[ActionReport] = field(default_factory=list)
@@ -81,16 +83,35 @@ class RunReport:
     faults: list[str] = field(default_factory=list)
     allowed_collisions: dict[str, Any] = field(default_factory=dict)
     verification: dict[str, int] = field(default_factory=dict)
+    #: The last failure when the run does not succeed: the step, its action, the cause
+    #: (``stage:kind`` of a motion failure, ``diverged:...``, ``lost``) and the class ``action:cause``.
+    failure: dict[str, str] | None = None
 
     @property
     def replans(self) -> int:
         return max(0, len(self.attempts) - 1)
 
+    @property
+    def succeeded(self) -> bool:
+        return self.status is RunStatus.SUCCESS
+
     def as_dict(self) -> dict[str, Any]:
-        data = asdict(self)
+        """The report as plain JSON values (enums by their values)."""
+        data = _plain(asdict(self))
         data = {"report_schema": REPORT_SCHEMA, **data, "replans": self.replans}
         data["command"] = " ".join(Path(sys.argv[0]).name.split() + sys.argv[1:]) if sys.argv else ""
         return data
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with every enum replaced by its value, recursively."""
+    if isinstance(value, enum.Enum):
+        return value.value
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def segment_dict(seg: Segment) -> dict[str, Any]:

@@ -370,7 +370,7 @@ class World:
             self.attached = Attachment(name, body, rel_pos, rel_quat)
             self._carry(self.attached)
             self.env_version += 1
-            self.filters.refresh()
+            self.acm.changed()
 
     @contextmanager
     def preserved(self) -> Iterator[Transaction]:

@@ -18,7 +18,7 @@ GOAL_LINES = [
     "  goal in_bin(tray1, bin1)      verified: tray1 is in bin1",
     "  goal in_bin(tray2, bin1)      verified: tray2 is in bin1",
     "  goal in_bin(mug, bin1)        verified: mug is in bin1",
-    "  goal clean(table1)            verified: table1 is clean: 98.8% of the wipe area wiped; no object left on it",
+    "  goal clean(table1)            verified: table1 is clean: 100.0% of the wipe area wiped; no object left on it",
 ]
 PLAN_HEADER = re.compile(r"task plan: 10 steps, Fast Downward, \d+\.\d\d s")
 #: ``  [ 1] pick(tray1, table1, l_gripper)     psbirrt          0.01 s   3.18 rad    2809 checks  ok``
