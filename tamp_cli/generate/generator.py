@@ -186,20 +186,28 @@ def _wipe_after(
 def _fault(
     rng: np.random.Generator, names: list[str], assignment: dict[str, str], bins: list[dict[str, Any]], draw: SceneDraw
 ) -> dict[str, Any] | None:
-    """A slip early in a transfer, or a first release that lands on a free spot of the table."""
-    obj = names[int(rng.integers(len(names)))]
+    """A slip early in a transfer, or a first release that lands on a free spot of the table.
+
+    Faults are there to exercise replanning, so they are drawn to leave the task feasible: cylinders do not
+    slip (one that lands on its side rolls off the table), and a missed release lands well inside the table.
+    """
     if rng.random() < 0.5:
-        return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}
+        steady = [nm for nm in names if not nm.endswith("_cylinder")]
+        if steady:
+            obj = steady[int(rng.integers(len(steady)))]
+            return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}
+    on_table = [nm for nm in names if next(b for b in bins if b["name"] == assignment[nm])["pose"]["position_m"][2] > 0]
+    if not on_table:  # a release beside a floor bin would land on the floor, out of reach
+        return None
+    obj = on_table[int(rng.integers(len(on_table)))]
     spec = next(b for b in bins if b["name"] == assignment[obj])
-    bx, by, bz = spec["pose"]["position_m"]
-    if bz == 0.0:  # a floor bin: a release beside it would land on the floor, out of reach
-        return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}
-    from tamp_cli.generate.layout import Footprint
+    bx, by, _ = spec["pose"]["position_m"]
+    from tamp_cli.generate.layout import Footprint, inside
 
     for _ in range(200):
         spot = draw.point_in_reach(0.38, 0.58)
         probe = Footprint(spot, (0.06, 0.06), 0.0)
-        if draw.free(probe, 0.06, 0.08):
+        if inside(probe, draw.top_lo, draw.top_hi, 0.1) and draw.free(probe, 0.06, 0.08):
             offset = [round(spot[0] - bx, 3), round(spot[1] - by, 3), 0.0]
             return {"kind": "release_offset", "object": obj, "offset_m": offset}
     return None

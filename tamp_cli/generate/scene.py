@@ -37,7 +37,7 @@ from tamp_cli.generate.layout import (
     separated,
     yaw_quat,
 )
-from tamp_cli.generate.shapes import TRAY_FLOOR_PER_SCALE, ObjectShape, fits_in_tray
+from tamp_cli.generate.shapes import GRASPABLE_WIDTH_M, TRAY_FLOOR_PER_SCALE, ObjectShape, fits_in_tray
 
 #: Clearance between objects (and between objects and the sponge) [m]: one finger's lane.
 OBJECT_GAP_M = 0.035
@@ -218,6 +218,8 @@ class SceneDraw:
             f = Footprint(center, (size[0] / 2, size[1] / 2), yaw)
             if not inside(f, self.top_lo, self.top_hi, 0.01) or not self.free(f, OBJECT_GAP_M, BIN_GAP_M):
                 continue
+            if not self.hand_fits("box", (size[0], size[1]), center, yaw):
+                continue
             self.placed.append(_Placed("sponge", f, "sponge"))
             if abs(math.remainder(yaw, math.pi / 2)) > 0.3:
                 self.notes.append("turned sponge")
@@ -238,9 +240,23 @@ class SceneDraw:
                 continue
             if not inside(f, self.top_lo, self.top_hi, 0.01) or not self.free(f, OBJECT_GAP_M, BIN_GAP_M):
                 continue
+            if not self.hand_fits(shape.kind, (shape.size_m[0], shape.size_m[1]), center, yaw):
+                continue
             self.placed.append(_Placed(name, f, "object"))
             return _object_dict(name, shape, (center[0], center[1], self.top_z), yaw)
         raise DrawFailed(f"no room for {name}")
+
+    def hand_fits(self, kind: str, size: tuple[float, float], center: Vec2, yaw: float) -> bool:
+        """Whether some top-down grasp of the object leaves the hand clear of every bin and the robot's base.
+
+        The Panda hand is 21 cm long along the fingers' closing direction: an object whose every grasp
+        direction points the hand into a bin wall cannot be taken from above, whatever the planner does.
+        Other objects are not counted: they can be moved first.
+        """
+        for hand in _hand_footprints(kind, size, center, yaw):
+            if all(separated(hand, p.footprint, 0.005) for p in self.placed if p.kind in ("bin", "base")):
+                return True
+        return False
 
     def stack_on(
         self, name: str, shape: ObjectShape, below: dict[str, Any], below_shape: ObjectShape
@@ -256,6 +272,28 @@ class SceneDraw:
             item = _object_dict(name, shape, (x, y, round(z + below_shape.size_m[2], 4)), yaw)
         self.notes.append(f"{name} stands on {below['name']}")
         return item
+
+
+#: Half extents of the Panda hand's footprint [m]: along the fingers' closing direction and across it.
+HAND_HALF_M = (0.11, 0.04)
+
+
+def _hand_footprints(kind: str, size: tuple[float, float], center: Vec2, yaw: float) -> list[Footprint]:
+    """The hand's footprint for each top-down grasp direction the object offers (see :mod:`tamp_cli.motion.grasps`)."""
+    limit = GRASPABLE_WIDTH_M
+    if kind == "cylinder":
+        return [Footprint(center, HAND_HALF_M, yaw + k * math.pi / 4) for k in range(4)]
+    if kind == "tray":
+        out = []
+        for k in range(4):
+            normal = yaw + k * math.pi / 2
+            r = (size[0] if k % 2 == 0 else size[1]) / 2 - 0.012
+            rim = (center[0] + r * math.cos(normal), center[1] + r * math.sin(normal))
+            out.append(Footprint(rim, HAND_HALF_M, normal))
+        return out
+    return [
+        Footprint(center, HAND_HALF_M, yaw + axis * math.pi / 2) for axis, width in enumerate(size) if width <= limit
+    ]
 
 
 def _bin_dict(
