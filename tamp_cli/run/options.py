@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tamp_cli.execution.settings import ExecutionSettings
 from tamp_cli.scenario.limits import check_seed, check_time_limit
 from tamp_cli.scenario.model import Scenario
 from tamp_cli.world.checkers import DEFAULT_CHECKER
@@ -26,6 +27,7 @@ class RunOptions:
         record: also write an animation of the execution.
         render: write final.png.
         checker: the planners' collision checker (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
+        execution: physics settings (None: the defaults of :class:`ExecutionSettings`).
     """
 
     planner: str
@@ -37,6 +39,7 @@ class RunOptions:
     record: bool = False
     render: bool = True
     checker: str = DEFAULT_CHECKER
+    execution: ExecutionSettings | None = None
 
     @classmethod
     def resolve(

@@ -105,7 +105,7 @@ class _Runner:
         )
         self.ctx = MotionContext(planning, self.checker, settings)
         self.actions = ActionPlanner(self.ctx, scenario)
-        executor = PhysicsExecutor(execution, scenario)
+        executor = PhysicsExecutor(execution, scenario, options.execution)
         recorder: Any = None
         if options.record:
             from tamp_cli.execution.render import Recorder
