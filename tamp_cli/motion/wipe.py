@@ -137,31 +137,29 @@ class WipePrimitive:
             sponge, table, f"{action}/put {sponge} down, release {sponge}", f"{sponge} is set down on {table}"
         )
         let_go = gripper_touch(sponge, f"{action}/release {sponge}, retreat", f"the fingers let go of {sponge}")
+        lowering, retreat = lift.path[::-1].copy(), approach.path[::-1].copy()
         q_down = lift.start
+        w.set_joints(lift.end)
+        with ctx.allowing(set_down):
+            ok, why = ctx.recheck(lowering)  # the reversed lines are verified like any other path
         w.set_joints(q_down)
         w.detach()
+        if ok:
+            with ctx.allowing(let_go):
+                ok, why = ctx.recheck(retreat)
+        if not ok:
+            message = f"{action}: the pick reversed fails the independent check ({why})"
+            return ActionMotion(failure=MotionFailure(FailureKind.FAILED_CHECK, message, [], Stage.PUT_BACK))
         w.set_joints(approach.start)
-        return ActionMotion(
-            [
-                Segment(
-                    index, action, f"carry {sponge} back", SegmentKind.FREE, move.path, sponge, finger_opening_m=0.0
-                ),
-                Segment(
-                    index,
-                    action,
-                    f"put {sponge} down",
-                    SegmentKind.CARTESIAN,
-                    lift.path[::-1].copy(),
-                    sponge,
-                    (set_down,),
-                    0.0,
-                ),
-                Segment(
-                    index, action, f"release {sponge}", SegmentKind.OPEN, q_down[None, :], sponge, (set_down, let_go)
-                ),
-                Segment(index, action, "retreat", SegmentKind.CARTESIAN, approach.path[::-1].copy(), sponge, (let_go,)),
-            ]
+        carry = Segment(
+            index, action, f"carry {sponge} back", SegmentKind.FREE, move.path, sponge, finger_opening_m=0.0
         )
+        put = Segment(index, action, f"put {sponge} down", SegmentKind.CARTESIAN, lowering, sponge, (set_down,), 0.0)
+        release = Segment(
+            index, action, f"release {sponge}", SegmentKind.OPEN, q_down[None, :], sponge, (set_down, let_go)
+        )
+        leave = Segment(index, action, "retreat", SegmentKind.CARTESIAN, retreat, sponge, (let_go,))
+        return ActionMotion([carry, put, release, leave])
 
     # ---------------------------------------------------------------------------------- strokes
     def _patterns(self, sponge: str) -> list[tuple[float, StrokePattern]]:
