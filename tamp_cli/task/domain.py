@@ -1,9 +1,9 @@
 """Build the Unified Planning problem of a scenario, generically for any objects, bins and dependencies.
 
-The encoding follows the source paper (§III-B): actions ``pick``, ``place`` and ``wipe``, plus the
-intermediate ordering actions ``allow_next_pick(o)`` (generated from each object's ``after:`` list) and
-``allow_wiping(t)`` (from the wipe goal's ``after:``). Tool constraints are static facts: only the gripper
-``can_grasp`` objects, only the sponge ``can_wipe`` a table.
+The actions are declared once, in the action table (:mod:`tamp_cli.task.actions`): ``pick``, ``place`` and
+``wipe``, plus the intermediate ordering actions ``allow_next_pick(o)`` (generated from each object's
+``after:`` list) and ``allow_wiping(t)`` (from the wipe goal's ``after:``). Tool constraints are static
+facts: only the gripper ``can_grasp`` objects, only the sponge ``can_wipe`` a table.
 
 Geometric knowledge learned during execution (for example that one object blocks another) enters the
 problem as extra facts through :class:`TaskFacts`; the encoding has the fluents for it from the start, so
@@ -13,15 +13,13 @@ replanning only changes the initial state.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import unified_planning.model as upm
 from unified_planning.shortcuts import (
     BoolType,
     Fluent,
-    Forall,
-    Implies,
     InstantaneousAction,
-    Not,
     Object,
     Problem,
     UserType,
@@ -30,6 +28,7 @@ from unified_planning.shortcuts import (
 
 from tamp_cli.scenario.model import Scenario
 from tamp_cli.scenario.relations import stacked_pairs
+from tamp_cli.task.actions import ACTIONS
 from tamp_cli.task.sparse import SparseProblem
 
 
@@ -64,6 +63,22 @@ class TaskModel:
     facts: TaskFacts
 
 
+@dataclass(frozen=True)
+class Encoding:
+    """The domain's user types and fluents by name, for the action table's definitions."""
+
+    types: dict[str, Any]
+    fluents: dict[str, Any]
+
+    def f(self, name: str) -> Any:
+        """The fluent ``name``."""
+        return self.fluents[name]
+
+    def variable(self, name: str, type_name: str) -> Any:
+        """A quantified variable of type ``type_name``."""
+        return Variable(name, self.types[type_name])
+
+
 def initial_facts(scenario: Scenario) -> TaskFacts:
     """The task state at the start: every object on the table; an object under another is blocked."""
     return TaskFacts(blocked=stacked_pairs(scenario))
@@ -92,50 +107,6 @@ def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskMod
     dirty = Fluent("dirty", BoolType(), t=surface)
     clean = Fluent("clean", BoolType(), t=surface)
 
-    other = Variable("other", movable)
-
-    pick = InstantaneousAction("pick", o=movable, t=surface, g=tool)
-    o, t, g = pick.parameters
-    pick.add_precondition(on_table(o, t))
-    pick.add_precondition(ready(o))
-    pick.add_precondition(can_grasp(g, o))
-    pick.add_precondition(hand_empty(g))
-    pick.add_precondition(Forall(Implies(blocked(o, other), placed(other)), other))
-    pick.add_effect(on_table(o, t), False)
-    pick.add_effect(holding(g, o), True)
-    pick.add_effect(hand_empty(g), False)
-
-    place = InstantaneousAction("place", o=movable, b=container, g=tool)
-    o, b, g = place.parameters
-    place.add_precondition(holding(g, o))
-    place.add_effect(holding(g, o), False)
-    place.add_effect(hand_empty(g), True)
-    place.add_effect(in_bin(o, b), True)
-    place.add_effect(placed(o), True)
-
-    allow_next_pick = InstantaneousAction("allow_next_pick", o=movable)
-    (o,) = allow_next_pick.parameters
-    allow_next_pick.add_precondition(Not(ready(o)))
-    allow_next_pick.add_precondition(Forall(Implies(depends(o, other), placed(other)), other))
-    allow_next_pick.add_effect(ready(o), True)
-
-    allow_wiping = InstantaneousAction("allow_wiping", t=surface)
-    (t,) = allow_wiping.parameters
-    allow_wiping.add_precondition(Not(wiping_allowed(t)))
-    allow_wiping.add_precondition(Forall(Implies(needs_clearing(other, t), placed(other)), other))
-    allow_wiping.add_effect(wiping_allowed(t), True)
-
-    wipe = InstantaneousAction("wipe", t=surface, s=tool)
-    t, s = wipe.parameters
-    wipe.add_precondition(dirty(t))
-    wipe.add_precondition(wiping_allowed(t))
-    wipe.add_precondition(can_wipe(s, t))
-    # The arm takes the sponge with its hand, so the gripper must be free.
-    any_tool = Variable("any_tool", tool)
-    wipe.add_precondition(Forall(Not(holding(any_tool, other)), any_tool, other))
-    wipe.add_effect(dirty(t), False)
-    wipe.add_effect(clean(t), True)
-
     problem = SparseProblem(scenario.name)
     for fl in (
         on_table,
@@ -154,7 +125,12 @@ def build_problem(scenario: Scenario, facts: TaskFacts | None = None) -> TaskMod
         clean,
     ):
         problem.add_fluent(fl, default_initial_value=False)
-    for action in (pick, place, allow_next_pick, allow_wiping, wipe):
+    encoding = Encoding(
+        {ty.name: ty for ty in (movable, container, surface, tool)}, {fl.name: fl for fl in problem.fluents}
+    )
+    for spec in ACTIONS.values():  # every action as the action table declares it
+        action = InstantaneousAction(spec.name.value, **{p: encoding.types[ty] for p, ty in spec.parameters})
+        spec.define(encoding, action)
         problem.add_action(action)
 
     objs: dict[str, upm.Object] = {}
