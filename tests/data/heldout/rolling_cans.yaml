@@ -11,7 +11,7 @@ table:
 bins:
   - name: deep_bin
     size_m: [0.36, 0.36, 0.4]
-    pose: {position_m: [0.1, -0.62, 0.0]}
+    pose: {position_m: [-0.38, -0.15, 0.0]}
 objects:
   - name: can1
     shape: {kind: cylinder, radius_m: 0.03, height_m: 0.12}
