@@ -26,8 +26,8 @@ def run_scenes_suite(
     as_json: bool,
     paper_runs: int = 3,
 ) -> None:
-    """Run the scene benchmark and print its summary (see :mod:`tamp_cli.bench.scenes`)."""
-    from tamp_cli.bench.scenes import SceneBenchConfig, run_scene_bench
+    """Run the scene benchmark and print its summary (see :mod:`tamp_cli.bench.scene_suite`)."""
+    from tamp_cli.bench.scene_suite import SceneBenchConfig, run_scene_bench
     from tamp_cli.errors import InputError
     from tamp_cli.generate import parse_object_range
 

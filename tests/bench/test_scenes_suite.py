@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from tamp_cli.bench.scenes import SceneBenchConfig, run_scene_bench, scene_jobs
-from tamp_cli.bench.scenes.classify import failure_class
+from tamp_cli.bench.scene_suite import SceneBenchConfig, run_scene_bench, scene_jobs
+from tamp_cli.bench.scene_suite.classify import failure_class
 from tamp_cli.errors import InputError
 from tamp_cli.main import app
 

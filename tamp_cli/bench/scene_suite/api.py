@@ -20,9 +20,9 @@ from typing import Any
 from tamp_cli.atomic import write_json, write_text
 from tamp_cli.bench.execute import StopFlag, stop_on_sigint
 from tamp_cli.bench.outputs import check_writable
-from tamp_cli.bench.scenes.execute import run_jobs
-from tamp_cli.bench.scenes.spec import SceneBenchConfig, SceneJob, SceneRecord
-from tamp_cli.bench.scenes.summary import records_to_csv, summarize_scenes
+from tamp_cli.bench.scene_suite.execute import run_jobs
+from tamp_cli.bench.scene_suite.spec import SceneBenchConfig, SceneJob, SceneRecord
+from tamp_cli.bench.scene_suite.summary import records_to_csv, summarize_scenes
 from tamp_cli.errors import InputError
 
 __all__ = ["SceneBenchResult", "run_scene_bench", "scene_jobs"]

@@ -13,8 +13,8 @@ from collections.abc import Callable
 from typing import Any
 
 from tamp_cli.bench.execute import StopFlag
-from tamp_cli.bench.scenes.run_one import run_scene_job, warm_up
-from tamp_cli.bench.scenes.spec import SceneJob, SceneRecord
+from tamp_cli.bench.scene_suite.run_one import run_scene_job, warm_up
+from tamp_cli.bench.scene_suite.spec import SceneJob, SceneRecord
 from tamp_cli.errors import InputError
 
 __all__ = ["run_jobs"]

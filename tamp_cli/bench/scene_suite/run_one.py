@@ -11,8 +11,8 @@ import time
 import traceback
 from typing import Any
 
-from tamp_cli.bench.scenes.classify import failed_goals, failure_class
-from tamp_cli.bench.scenes.spec import SceneJob, SceneRecord
+from tamp_cli.bench.scene_suite.classify import failed_goals, failure_class
+from tamp_cli.bench.scene_suite.spec import SceneJob, SceneRecord
 from tamp_cli.errors import TampError
 
 __all__ = ["run_scene_job", "warm_up"]

@@ -4,7 +4,7 @@ Each scene runs ``tamp plan`` end to end (task plan, motion, physics, verified g
 runs among them as the time reference. See docs/scenes.md.
 """
 
-from tamp_cli.bench.scenes.api import SceneBenchResult, run_scene_bench, scene_jobs
-from tamp_cli.bench.scenes.spec import SceneBenchConfig, SceneJob, SceneRecord
+from tamp_cli.bench.scene_suite.api import SceneBenchResult, run_scene_bench, scene_jobs
+from tamp_cli.bench.scene_suite.spec import SceneBenchConfig, SceneJob, SceneRecord
 
 __all__ = ["SceneBenchConfig", "SceneBenchResult", "SceneJob", "SceneRecord", "run_scene_bench", "scene_jobs"]

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from dataclasses import astuple, fields
 from typing import Any
 
-from tamp_cli.bench.scenes.spec import SceneRecord
+from tamp_cli.bench.scene_suite.spec import SceneRecord
 
 __all__ = ["CSV_COLUMNS", "records_to_csv", "summarize_scenes"]
 

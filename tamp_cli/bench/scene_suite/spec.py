@@ -62,7 +62,7 @@ class SceneRecord:
         status: ``success``, ``failed`` (``tamp plan`` exit 1), ``bad_input`` (exit 2) or ``error`` (a bug).
         goals_total / goals_verified: the scenario's goals and how many were verified in simulation.
         failed_goals: the goals not verified (all of them when the run stopped before the check).
-        failure_class: see :func:`~tamp_cli.bench.scenes.classify.failure_class` (empty on success).
+        failure_class: see :func:`~tamp_cli.bench.scene_suite.classify.failure_class` (empty on success).
         failed_step: the task-plan step that failed last (empty on success).
         message: the run's final message.
         replans: how many times the run went back to the task planner.
