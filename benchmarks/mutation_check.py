@@ -226,7 +226,8 @@ MUTATIONS: tuple[Mutation, ...] = (
 
 
 def _copy_repo(dest: Path) -> None:
-    """Copy the files git knows about (tracked and untracked, not ignored) into ``dest``."""
+    """Copy the files git knows about (tracked and untracked, not ignored) into ``dest``; symlinks stay
+    symlinks (``scenarios`` is one, to ``tamp_cli/data/scenarios``)."""
     listed = subprocess.run(
         ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
         cwd=REPO,
@@ -238,9 +239,13 @@ def _copy_repo(dest: Path) -> None:
             continue
         rel = Path(raw.decode())
         src = REPO / rel
+        target = dest / rel
+        if src.is_symlink():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.symlink_to(os.readlink(src))
+            continue
         if not src.is_file():
             continue
-        target = dest / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(src, target)
 

@@ -1,7 +1,8 @@
 """Speed and soundness of :func:`tamp_cli.world.recheck.validate.validate_path`'s prefilter.
 
 Scenes: the table scene holding nothing, holding tray1 and holding the mug, and the first problems of
-each MotionBenchMaker set in ``--mbm``. Paths per scene (seeded):
+each MotionBenchMaker set in ``--mbm`` (default ``$TAMP_MBM_DIR``, else the sample shipped in
+``tamp_cli/data/motionbenchmaker``). Paths per scene (seeded):
 
 * ``free``: random walks of short edges that the planners' checker accepts (at 0.01 rad), from a valid
   start (MotionBenchMaker's start; the home or grasp configuration on the table);
@@ -37,6 +38,7 @@ import pybullet
 
 from tamp_cli.moveit import MBM_FINGER_OPENING_M, list_problems, load_mbm_problem, to_world_spec
 from tamp_cli.scenario import load_scenario
+from tamp_cli.shipped import mbm_sample
 from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.bounds import PREFILTER_MARGIN_M
 from tamp_cli.world.collision import CollisionChecker
@@ -54,7 +56,6 @@ from tamp_cli.world.recheck.validate import (
 from tamp_cli.world.world import World
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table_cleaning.yaml"
-MBM = Path("/work/shared/benchmarks/mbm")
 _DOWN = pybullet.getQuaternionFromEuler((np.pi, 0.0, np.pi / 2))
 
 
@@ -179,7 +180,12 @@ def timed(world: World, paths: list[np.ndarray], prefilter: bool) -> tuple[float
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--mbm", type=Path, default=MBM, help="folder of MotionBenchMaker sets")
+    parser.add_argument(
+        "--mbm",
+        type=Path,
+        default=None,
+        help="folder of MotionBenchMaker sets (default: $TAMP_MBM_DIR, else the shipped sample)",
+    )
     parser.add_argument("--problems", type=int, default=3, help="problems per MotionBenchMaker set")
     parser.add_argument("--paths", type=int, default=20, help="paths per kind and scene")
     parser.add_argument("--states", type=int, default=2000, help="random single states per scene (--verify)")
@@ -192,41 +198,42 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed)
     results: dict[str, dict[str, float]] = {}
     mismatches = violations = 0
-    for label, world, start in scenes(args.mbm, args.problems):
-        free = free_walks(world, start, rng, args.paths, 8)
-        colliding = colliding_edges(world, start, rng, args.paths)
-        row: dict[str, float] = {}
-        if args.verify:
-            singles = rng.uniform(world.lower, world.upper, size=(args.states, 7))
-            states = np.concatenate([singles, path_states(world, free + colliding)])
-            n, skipped, bad, wrong = verify_states(world, states)
-            violations += bad
-            for p in free + colliding:
-                a = validate_path(world, p, prefilter=True)
-                b = validate_path(world, p, prefilter=False)
-                wrong += not same(a, b)
-            mismatches += wrong
-            row.update(
-                verified_states=n,
-                skipped_queries=skipped,
-                violations=bad,
-                mismatches=wrong,
-                paths=len(free) + len(colliding),
-            )
-        if not args.no_timing:
-            for kind, paths in (("free", free), ("colliding", colliding)):
-                per: dict[bool, list[float]] = {True: [], False: []}
-                for rep in range(args.repeats):
-                    for mode in (True, False) if rep % 2 == 0 else (False, True):
-                        seconds, n_states, _ = timed(world, paths, mode)
-                        per[mode].append(seconds / n_states * 1e6)
-                fast, slow = statistics.median(per[True]), statistics.median(per[False])
-                row[f"{kind}_us_per_state_prefilter"] = round(fast, 2)
-                row[f"{kind}_us_per_state_reference"] = round(slow, 2)
-                row[f"{kind}_speedup"] = round(slow / fast, 2)
-                row[f"{kind}_states"] = sum(validate_path(world, p).n_states for p in paths)
-        results[label] = row
-        print(label, json.dumps(row), flush=True)
+    with mbm_sample(args.mbm) as mbm_root:
+        for label, world, start in scenes(mbm_root, args.problems):
+            free = free_walks(world, start, rng, args.paths, 8)
+            colliding = colliding_edges(world, start, rng, args.paths)
+            row: dict[str, float] = {}
+            if args.verify:
+                singles = rng.uniform(world.lower, world.upper, size=(args.states, 7))
+                states = np.concatenate([singles, path_states(world, free + colliding)])
+                n, skipped, bad, wrong = verify_states(world, states)
+                violations += bad
+                for p in free + colliding:
+                    a = validate_path(world, p, prefilter=True)
+                    b = validate_path(world, p, prefilter=False)
+                    wrong += not same(a, b)
+                mismatches += wrong
+                row.update(
+                    verified_states=n,
+                    skipped_queries=skipped,
+                    violations=bad,
+                    mismatches=wrong,
+                    paths=len(free) + len(colliding),
+                )
+            if not args.no_timing:
+                for kind, paths in (("free", free), ("colliding", colliding)):
+                    per: dict[bool, list[float]] = {True: [], False: []}
+                    for rep in range(args.repeats):
+                        for mode in (True, False) if rep % 2 == 0 else (False, True):
+                            seconds, n_states, _ = timed(world, paths, mode)
+                            per[mode].append(seconds / n_states * 1e6)
+                    fast, slow = statistics.median(per[True]), statistics.median(per[False])
+                    row[f"{kind}_us_per_state_prefilter"] = round(fast, 2)
+                    row[f"{kind}_us_per_state_reference"] = round(slow, 2)
+                    row[f"{kind}_speedup"] = round(slow / fast, 2)
+                    row[f"{kind}_states"] = sum(validate_path(world, p).n_states for p in paths)
+            results[label] = row
+            print(label, json.dumps(row), flush=True)
     summary = {"mismatches": mismatches, "violations": violations}
     print(json.dumps(summary))
     if args.out:

@@ -109,7 +109,7 @@ class FunctionChecker:
         is_valid_fn: ``fn(q) -> bool`` for a (dof,) float64 array (the array may be a view; do not keep it).
         lower: (dof,) lower joint bounds [rad].
         upper: (dof,) upper joint bounds [rad].
-        resolution: edge-checking resolution [rad, L2]; default 0.01 (see docs/measured.md).
+        resolution: edge-checking resolution [rad, L2]; default 0.01 (see docs/planners.md, "The checker protocol").
         check_bounds: also reject states outside ``[lower, upper]`` (off by default: planners only create
             states inside the bounds).
     """

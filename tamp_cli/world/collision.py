@@ -5,7 +5,8 @@ the hand, runs ``performCollisionDetection`` and reads every contact with one ``
 call. Bullet only computes the pairs that can matter (see :mod:`.filters`), contacts of pairs that the
 world's allowed-collision matrix exempts (:mod:`.acm`) are dropped, and each reported penetration
 is then confirmed with a stateless ``getClosestPoints`` on that pair, because the contact cache
-sometimes still holds a penetration from an earlier pose (measured.md: about 1 state in 20,000), and
+sometimes still holds a penetration from an earlier pose (about 1 state in 20,000 on MotionBenchMaker's
+table sets; ``benchmarks/checker_agreement.py`` compares against a stateless reference), and
 because Bullet's box-box contact algorithm over-reports the depth of shallow edge contacts (a tilted
 box resting on a table by 1 µm is reported 0.38 mm deep).
 
