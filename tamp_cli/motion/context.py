@@ -33,7 +33,9 @@ _IK_RANK = {IKStatus.OK: 0, IKStatus.IN_COLLISION: 1, IKStatus.JOINT_LIMITS: 2, 
 
 #: Resolution of the independent re-check of every path before execution [rad].
 RECHECK_RESOLUTION_RAD = 0.005
-#: A joint-space path that fails the independent check is planned again with another seed, this many times.
+#: A joint-space path that fails the independent check is planned again with the next seed, at most this many
+#: times (docs/safety.md, "Seed retry"): a rejection is usually one edge that clipped an obstacle between the
+#: planner's samples, and another seed gives another path; a query whose every attempt is rejected fails.
 RECHECK_RETRIES = 2
 
 
@@ -123,6 +125,9 @@ class QueryRecord:
     length_rad: float
     collision_checks: int
     message: str = ""
+    #: 0 for the first try of a query, k for its k-th new seed after the independent check rejected a path.
+    attempt: int = 0
+    seed: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return {**self.__dict__, "kind": self.kind.value}
@@ -223,8 +228,9 @@ class MotionContext:
         """
         q_before = self.world.joints()
         for attempt in range(1 + RECHECK_RETRIES):
+            seed = self.next_seed()
             try:
-                result = self._plan_once(q_start, q_goal)
+                result = self._plan_once(q_start, q_goal, seed)
             finally:
                 self.world.set_joints(q_before)
             self.records.append(
@@ -238,20 +244,22 @@ class MotionContext:
                     result.length_rad,
                     result.collision_checks,
                     result.message,
+                    attempt=attempt,
+                    seed=seed,
                 )
             )
             if result.status is not MotionStatus.FAILED_CHECK:
                 break
         return result
 
-    def _plan_once(self, q_start: FloatArray, q_goal: FloatArray) -> MotionResult:
+    def _plan_once(self, q_start: FloatArray, q_goal: FloatArray, seed: int) -> MotionResult:
         return plan_motion(
             self.checker,
             q_start,
             q_goal,
             planner=self.settings.planner,
             time_limit_s=self.settings.time_limit_s,
-            seed=self.next_seed(),
+            seed=seed,
             params=self.settings.params,
             independent_check=self.recheck,
             describe_collision=self.describe,

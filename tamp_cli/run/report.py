@@ -45,6 +45,8 @@ class ActionReport:
     path_length_rad: float = 0.0
     collision_checks: int = 0
     queries: list[dict[str, Any]] = field(default_factory=list)
+    #: joint-space queries planned again with a new seed because the independent check rejected a path
+    recheck_retries: int = 0
     segments: list[dict[str, Any]] = field(default_factory=list)
     unplanned_contacts: int = 0
     where_after: dict[str, str] = field(default_factory=dict)

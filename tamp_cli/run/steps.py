@@ -224,6 +224,10 @@ class StepRunner:
     def _entry(self, attempt: int, index: int, step: TaskAction, first_record: int) -> ActionReport:
         records = self.ctx.records[first_record:]
         joint = [r for r in records if r.kind.value == "joint"]
+        retries = sum(1 for r in joint if r.attempt > 0)
+        if retries:
+            totals = self.report.verification
+            totals["recheck_retries"] = totals.get("recheck_retries", 0) + retries
         return ActionReport(
             attempt, index, str(step), StepStatus.RUNNING,
             planner=self.ctx.settings.planner,
@@ -231,6 +235,7 @@ class StepRunner:
             path_length_rad=sum(r.length_rad for r in records),
             collision_checks=sum(r.collision_checks for r in records),
             queries=[r.as_dict() for r in records],
+            recheck_retries=retries,
         )  # fmt: skip
 
     def _record(self, entry: ActionReport) -> None:
