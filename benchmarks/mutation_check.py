@@ -52,6 +52,13 @@ MUTATIONS: tuple[Mutation, ...] = (
         "the dual-target bias never fires (the probability is still computed and reported)",
     ),
     Mutation(
+        "psbirrt-retries-failed-target",
+        "planners/psbirrt.py",
+        "            if not (repeat and s.skip_failed_target):\n",
+        "            if True:\n",
+        "a biased draw aims again at the node the previous CONNECT just failed to reach",
+    ),
+    Mutation(
         "psbirrt-no-ellipse",
         "planners/psbirrt.py",
         "        if self._informed is not None and u < p_bias + s.ellipse_probability:\n",
@@ -250,6 +257,40 @@ def _copy_repo(dest: Path) -> None:
         shutil.copy2(src, target)
 
 
+_WARM_UP = """
+import numpy as np
+from tamp_cli.scenario import load_scenario
+from tamp_cli.shipped import scenario_path
+from tamp_cli.world.checkers import make_checker
+from tamp_cli.world.world import World
+with World.from_scenario(load_scenario(scenario_path("table_cleaning"))) as world:
+    checker = make_checker(world, "bound")
+    home = np.asarray(load_scenario(scenario_path("table_cleaning")).robot.home_joints_rad, dtype=float)
+    rng = np.random.default_rng(0)
+    for q in rng.uniform(checker.lower, checker.upper, size=(20, len(home))):
+        checker.check_motion(home, q)
+"""
+
+
+def _copy_numba_cache(dest: Path) -> None:
+    """Copy numba's on-disk cache (``__pycache__/*.nbi``, ``*.nbc``; git ignores them) into ``dest``. The
+    cache is keyed by the source file's mtime and size, which ``copy2`` keeps, so the copy reuses it."""
+    for pattern in ("*.nbi", "*.nbc"):
+        for src in REPO.rglob(f"__pycache__/{pattern}"):
+            target = dest / src.relative_to(REPO)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, target)
+
+
+def _warm_up(root: Path) -> None:
+    """Compile the bound checker's numba kernels in ``root`` once (about 15 s on a loaded core), so that
+    no copy made from it compiles inside a test with a wall-clock limit."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    subprocess.run(
+        [sys.executable, "-c", "import sys; sys.path.insert(0, '.')\n" + _WARM_UP], cwd=root, env=env, check=True
+    )
+
+
 def _apply(root: Path, m: Mutation) -> None:
     path = root / m.file
     text = path.read_text(encoding="utf-8")
@@ -301,6 +342,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="tamp-mutation-") as tmp:
         pristine = Path(tmp) / "pristine"
         _copy_repo(pristine)
+        _copy_numba_cache(pristine)
+        _warm_up(pristine)
         for m in chosen:  # every snippet must still be in the code before anything runs
             try:
                 _apply(Path(shutil.copytree(pristine, Path(tmp) / "probe", dirs_exist_ok=True)), m)

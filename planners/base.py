@@ -59,9 +59,10 @@ class Counters:
     uniform_samples: int = 0
     #: RRT*: targets that were a goal state (goal bias).
     goal_samples: int = 0
-    #: PSBi-RRT: targets that were the other tree's newest node (dual-target bias) ...
+    #: PSBi-RRT: biased draws, aimed at the other tree's newest node (dual-target bias) ...
     biased_targets: int = 0
-    #: ... of which the CONNECT of the previous iteration had just failed to reach that very node.
+    #: ... of which the CONNECT of the previous iteration had just failed to reach that very node (with
+    #: ``skip_failed_target`` these are redrawn from the unbiased share, so the node is not targeted).
     biased_repeats: int = 0
     #: PSBi-RRT: targets drawn from the start-goal prolate hyperspheroid (restricted elliptical sampling).
     elliptical_samples: int = 0

@@ -8,6 +8,9 @@ docs/planners.md lists each choice and its reason:
 
 * dual-target bias: with probability ``p_b`` a tree extends toward the *newest node of the other tree*
   (each tree has its own moving target; never the start/goal midpoint);
+* skip failed target: after a CONNECT that failed to reach the other tree's newest node, a biased draw
+  for the tree that tried would aim at that same node again (same nearest node, same blocked step); it is
+  redrawn from the unbiased share instead;
 * bias smoothing: ``p_b = bias_min + (bias_max - bias_min) / (1 + exp((f - bias_midpoint) / bias_width))``
   where ``f`` counts consecutive iterations whose CONNECT added no node; progress resets ``f`` to 0;
 * restricted elliptical sampling: with probability ``ellipse_probability`` the target is drawn uniformly
@@ -54,6 +57,11 @@ class PSBiRRTSettings(PlannerSettings):
         True,
         "mechanism: sigmoid schedule of the bias probability on "
         "consecutive connection failures (off: constant bias_max)",
+    )
+    skip_failed_target: bool = setting(
+        True,
+        "mechanism: a biased draw aimed at the very node the previous CONNECT just failed to reach "
+        "is redrawn from the unbiased share (elliptical or uniform)",
     )
     elliptical_sampling: bool = setting(True, "mechanism: restricted sampling in the start-goal PHS")
     node_correction: bool = setting(
@@ -163,10 +171,14 @@ class PSBiRRT(BiRRT):
             other = self.trees[1 - grow]
             newest = len(other) - 1
             self.counters.biased_targets += 1
-            if self.failed_connect == (grow, newest):
+            repeat = self.failed_connect == (grow, newest)
+            if repeat:
                 self.counters.biased_repeats += 1
-            target: FloatArray = other.q[newest]
-            return target
+            if not (repeat and s.skip_failed_target):
+                target: FloatArray = other.q[newest]
+                return target
+            # Its EXTEND would retry the blocked step of that CONNECT (same nearest node, same direction).
+            u = p_bias + (1.0 - p_bias) * self._rng.random()
         if self._informed is not None and u < p_bias + s.ellipse_probability:
             x = self._informed.sample()
             if x is not None:

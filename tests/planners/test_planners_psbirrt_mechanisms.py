@@ -29,6 +29,8 @@ class Step:
     near: np.ndarray
     added: np.ndarray | None
     bias: float
+    #: The previous CONNECT failed to reach the other tree's newest node, from this tree.
+    after_failed_connect: bool = False
 
 
 class SpyPSBiRRT(PSBiRRT):
@@ -44,10 +46,11 @@ class SpyPSBiRRT(PSBiRRT):
         newest = other.q[len(other) - 1].copy()
         near = tree.q[tree.nearest(target)].copy()
         bias = self.bias_probability
+        after_failed = self.failed_connect == (grow, len(other) - 1)
         before = len(tree)
         state, i = super()._extend(tree, target)
         added = tree.q[i].copy() if len(tree) > before else None
-        self.log.append(Step(grow, np.array(target, copy=True), newest, near, added, bias))
+        self.log.append(Step(grow, np.array(target, copy=True), newest, near, added, bias, after_failed))
         return state, i
 
 
@@ -71,16 +74,41 @@ def total(planners: list[SpyPSBiRRT], counter: str) -> int:
 
 def test_dual_target_aims_each_tree_at_the_other_trees_newest_node() -> None:
     world = needle_7d()
-    params: dict[str, object] = {"range": 0.3, "elliptical_sampling": False, "bias_smoothing": False}
+    params: dict[str, object] = {
+        "range": 0.3,
+        "elliptical_sampling": False,
+        "bias_smoothing": False,
+        "skip_failed_target": False,
+    }
     planners, steps = spy_runs(world, params, range(6))
     biased = [s for s in steps if np.array_equal(s.target, s.other_newest)]
     assert len(steps) > 150
     assert 0.35 < len(biased) / len(steps) < 0.65  # bias_max = 0.5 with smoothing off
     assert {s.grow for s in biased} == {0, 1}, "both trees must be pulled toward the other"
     assert total(planners, "biased_targets") == len(biased)
-    assert 0 < total(planners, "biased_repeats") <= len(biased)
+    repeats = [s for s in biased if s.after_failed_connect]
+    assert 0 < total(planners, "biased_repeats") == len(repeats) <= len(biased)
     _, unbiased = spy_runs(world, {**params, "dual_target": False}, range(3))
     assert not any(np.array_equal(s.target, s.other_newest) for s in unbiased)
+
+
+def test_a_biased_draw_never_retries_the_connect_that_just_failed() -> None:
+    """After a failed CONNECT toward the other tree's newest node, the tree that tried would aim its biased
+    EXTEND at that very node (the same blocked step). With skip_failed_target (default) such draws are
+    redrawn; without it they are a large share of the biased steps (37 % here, seeded)."""
+    world = needle_7d()
+    params: dict[str, object] = {"range": 0.3, "elliptical_sampling": False, "bias_smoothing": False}
+    planners, steps = spy_runs(world, params, range(6))
+    biased = [s for s in steps if np.array_equal(s.target, s.other_newest)]
+    assert biased, "the bias must still act"
+    assert not any(s.after_failed_connect for s in biased), "a biased step repeated the failed CONNECT"
+    redrawn = total(planners, "biased_repeats")
+    assert redrawn > 0 and total(planners, "biased_targets") - redrawn == len(biased)
+    assert sum(s.after_failed_connect for s in steps) >= redrawn, "redrawn targets must be unbiased ones"
+    off, steps_off = spy_runs(world, {**params, "skip_failed_target": False}, range(6))
+    biased_off = [s for s in steps_off if np.array_equal(s.target, s.other_newest)]
+    repeats_off = sum(s.after_failed_connect for s in biased_off)
+    assert total(off, "biased_repeats") == repeats_off > 0.25 * len(biased_off)
 
 
 def test_both_trees_extend_when_alternating_and_only_the_start_tree_otherwise() -> None:
@@ -214,6 +242,7 @@ def test_counters_add_up() -> None:
         assert stats is not None
         c = stats.counters
         assert c.extends == stats.iterations == len(planner.log)
-        assert c.biased_targets + c.elliptical_samples + c.uniform_samples == c.extends
+        # skip_failed_target (default) redraws the repeats: they end up elliptical or uniform targets
+        assert (c.biased_targets - c.biased_repeats) + c.elliptical_samples + c.uniform_samples == c.extends
         assert c.connects == c.extends - c.extends_trapped
         assert c.connect_nodes > 0 and c.rewires == c.informed_samples == c.goal_samples == 0
