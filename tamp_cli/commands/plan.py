@@ -53,6 +53,13 @@ def plan_command(
         str | None,
         typer.Option("--checker", help="Collision checker of the planners: bound or pybullet (default bound)."),
     ] = None,
+    audit: Annotated[
+        bool,
+        typer.Option(
+            "--audit/--no-audit",
+            help="Replay the executed motion and measure every penetration (docs/safety.md); costs ~15% of a run.",
+        ),
+    ] = True,
 ) -> None:
     """Plan and run SCENARIO: task plan (Fast Downward), motions (OMPL), physics (PyBullet), verified goals."""
     with cli_errors():
@@ -73,7 +80,7 @@ def plan_command(
         options = RunOptions.resolve(
             loaded, planner=planner, time_limit_s=time_limit, seed=seed, params=parse_params(param),
             max_replans=max_replans, out_dir=out or default_out_dir(loaded.name), record=record,
-            checker=None if checker is None else check_checker_name(checker),
+            checker=None if checker is None else check_checker_name(checker), audit=audit,
         )  # fmt: skip
         if options.planner not in planner_names():
             raise UnknownNameError(
@@ -133,10 +140,11 @@ class _TerminalView:
 
     def summary(self, report: Any) -> None:
         t = report.times_s
+        audit = f"; {report.audit['summary']}" if report.audit is not None else ""
         self.out.print(
             f"{report.status.value}: {report.message} (task {t['task']:.1f} s, motion {t['motion']:.1f} s, "
             f"execution {t['execution']:.1f} s; {len(report.contacts)} unplanned contacts; "
-            f"{report.replans} replans)"
+            f"{report.replans} replans{audit})"
         )
         if "report" in report.outputs:
             self.out.print(f"outputs: {Path(report.outputs['report']).parent}")

@@ -31,6 +31,7 @@ import pybullet
 
 from tamp_cli.errors import InputError
 from tamp_cli.execution import gripper
+from tamp_cli.execution.audit import StateLog
 from tamp_cli.execution.contacts import ContactMonitor
 from tamp_cli.execution.coverage import CoverageGrid
 from tamp_cli.execution.profile import (
@@ -76,6 +77,10 @@ class PhysicsExecutor:
         self.steps = 0
         self.wall_time_s = 0.0
         self.outcomes: list[SegmentOutcome] = []
+        #: The segment being executed (or the last one, while waiting for objects to rest); -1 before any.
+        self.segment_index = -1
+        #: The simulated states for the audit, when :meth:`log_states` was called.
+        self.states: StateLog | None = None
         self.held: str | None = world.attached.name if world.attached is not None else None
         self.constraint_id: int | None = None
         self.finger_target_m = float(world.finger_opening_m)
@@ -111,6 +116,12 @@ class PhysicsExecutor:
         if not self._prepared:
             self._prepare()
             self._prepared = True
+
+    def log_states(self) -> StateLog:
+        """From now on record the simulated state every ``audit_every_steps`` physics steps (for the audit)."""
+        if self.states is None:
+            self.states = StateLog(self.world, self.settings.audit_every_steps)
+        return self.states
 
     def close(self) -> None:
         """Leave physics mode. The world keeps its simulated state (and any grasp constraint)."""
@@ -208,6 +219,7 @@ class PhysicsExecutor:
         outcome = SegmentOutcome(index=index, segment=seg, start_time_s=self.sim_time_s)
         steps0 = self.steps
         self._on_frame = on_frame
+        self.segment_index = index
         self.monitor.begin_segment(index, seg)
         self._wipe_size = None
         if seg.kind is SegmentKind.WIPE:
@@ -359,6 +371,8 @@ class PhysicsExecutor:
             self.sim_time_s = self.steps * s.time_step_s
             if self.steps % s.contact_every_steps == 0:
                 self.monitor.check(self.sim_time_s)
+            if self.states is not None:
+                self.states.record(self.steps, self.sim_time_s, self.segment_index, self.held)
             if self._wipe_size is not None and self.held is not None:
                 pos, quat = pybullet.getBasePositionAndOrientation(w.body_id(self.held), physicsClientId=c)
                 self.coverage.update_box(pos, quat, self._wipe_size)

@@ -46,6 +46,7 @@ class ExecutionSettings:
         object_damping: linear and angular damping of movable objects (Bullet's default 0.04).
         touch_distance_m: a contact point counts when Bullet's distance is below this [m] (touching).
         contact_every_steps: contacts are checked every k physics steps.
+        audit_every_steps: the audit (:mod:`.audit`) replays every k-th physics step (1: the physics rate).
         coverage_cell_m: wipe coverage grid cell size [m].
         coverage_tolerance_m: a cell is wiped when the sponge's bottom is at most this far above the table
             top over it [m].
@@ -82,6 +83,7 @@ class ExecutionSettings:
     object_damping: float = 0.04
     touch_distance_m: float = 1e-4
     contact_every_steps: int = 1
+    audit_every_steps: int = 1
     coverage_cell_m: float = 0.005
     coverage_tolerance_m: float = 0.003
 

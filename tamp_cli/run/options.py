@@ -28,6 +28,7 @@ class RunOptions:
         render: write final.png.
         checker: the planners' collision checker (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
         execution: physics settings (None: the defaults of :class:`ExecutionSettings`).
+        audit: replay the executed motion after execution and measure every penetration (docs/safety.md).
     """
 
     planner: str
@@ -40,6 +41,7 @@ class RunOptions:
     render: bool = True
     checker: str = DEFAULT_CHECKER
     execution: ExecutionSettings | None = None
+    audit: bool = True
 
     @classmethod
     def resolve(

@@ -18,6 +18,7 @@ from typing import Any, NoReturn
 
 from tamp_cli.atomic import ensure_dir
 from tamp_cli.errors import NoPlanError
+from tamp_cli.execution.audit import audit_execution
 from tamp_cli.execution.executor import PhysicsExecutor
 from tamp_cli.execution.verify import GoalCheck, verify_goals
 from tamp_cli.motion.actions import ActionPlanner
@@ -67,6 +68,7 @@ def run_scenario(
     try:
         runner = _Runner(scenario, options, planning, execution, report, executed, emit)
         runner.run()
+        runner.audit()
     except BaseException as exc:
         report.status = RunStatus.FAILED
         report.message = f"interrupted by {type(exc).__name__}: {exc}"
@@ -106,6 +108,8 @@ class _Runner:
         self.ctx = MotionContext(planning, self.checker, settings)
         self.actions = ActionPlanner(self.ctx, scenario)
         executor = PhysicsExecutor(execution, scenario, options.execution)
+        if options.audit:
+            executor.log_states()
         recorder: Any = None
         if options.record:
             from tamp_cli.execution.render import Recorder
@@ -137,6 +141,20 @@ class _Runner:
                     self.steps.stop(f"gave up after {self.options.max_replans} replans: {reason}")
                 self._emit(ReplanEvent(attempt, reason, outcome.added))
             self._finish()
+
+    def audit(self) -> None:
+        """Replay what was executed and measure every penetration (report.json's ``audit``)."""
+        executor = self.steps.executor
+        if executor.states is None:
+            return
+        result = audit_execution(
+            self.scenario,
+            executor.states,
+            [o.segment for o in executor.outcomes],
+            time_step_s=executor.settings.time_step_s,
+        )
+        self.report.audit = result.as_dict()
+        self.report.audit["summary"] = result.summary()
 
     def _task_plan(self, facts: TaskFacts, attempt: int, reason: str) -> TaskPlan:
         try:

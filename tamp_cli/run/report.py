@@ -85,6 +85,8 @@ class RunReport:
     faults: list[str] = field(default_factory=list)
     allowed_collisions: dict[str, Any] = field(default_factory=dict)
     verification: dict[str, int] = field(default_factory=dict)
+    #: What the audit measured after execution (:class:`~tamp_cli.execution.audit.AuditResult`), or None.
+    audit: dict[str, Any] | None = None
     #: The last failure when the run does not succeed: the step, its action, the cause
     #: (``stage:kind`` of a motion failure, ``diverged:...``, ``lost``) and the class ``action:cause``.
     failure: dict[str, str] | None = None

@@ -27,6 +27,7 @@ from tamp_cli.scenario.model import Fault, ReleaseOffsetFault, Scenario, SlipFau
 from tamp_cli.task.actions import ActionName, MotionKind, spec_of
 from tamp_cli.task.domain import TaskFacts
 from tamp_cli.task.solve import TaskAction, TaskPlan
+from tamp_cli.world.acm import gripper_touch
 
 #: After a step whose outcome differs from the plan, wait at most this long for objects to rest [steps].
 SETTLE_WAIT_STEPS = 720
@@ -217,7 +218,13 @@ class StepRunner:
         assert isinstance(fault, SlipFault)
         self.pending_slips.remove(fault)
         first, second = split_path(seg.path, fault.at_fraction)
-        slipped = replace(seg, path=second, label="transfer (object slipped)", obj=None, finger_opening_m=0.04)
+        # The fingers were on the object when it slipped: that allowed grasp contact ends as it falls away,
+        # during the rest of the transfer, which carries the entry (one ACM for the monitor and the audit).
+        label = "transfer (object slipped)"
+        residual = gripper_touch(fault.object, f"{seg.action}/{label}", "it slipped out of the fingers (a fault)")
+        slipped = replace(
+            seg, path=second, label=label, obj=None, finger_opening_m=0.04, allowances=(*seg.allowances, residual)
+        )
         return [replace(seg, path=first), None, slipped]
 
     # ------------------------------------------------------------------------------------ records

@@ -82,6 +82,12 @@ def test_success_verifies_every_goal_without_unplanned_contacts(plan_run: PlanRu
     assert [a["unplanned_contacts"] for a in passed] == [0] * len(passed)
     last = len(report["attempts"]) - 1
     assert {a["status"] for a in report["actions"] if a["attempt"] == last} <= {"ok", "symbolic"}
+    # The audit replayed every physics step: nothing penetrated deeper than the tolerance unless allowed.
+    audit = report["audit"]
+    assert audit["n_states"] > 0 and audit["rate_hz"] == 240.0
+    assert audit["unallowed"] == [], audit["unallowed"]
+    assert audit["deepest_unallowed_m"] <= audit["tolerance_m"]
+    assert any(p["part"] == "panda_leftfinger" for p in audit["allowed"])  # the fingers on what they hold
 
 
 @pytest.mark.parametrize("path", PLANNED, ids=ids(PLANNED))

@@ -29,7 +29,7 @@ MOTION_LINE = re.compile(
 SYMBOLIC_LINE = re.compile(r"  \[(?P<n>[ \d]\d)\] (?P<action>.{34}) symbolic")
 SUMMARY = re.compile(
     r"success: all 4 goals verified in simulation \(task \d+\.\d s, motion \d+\.\d s, execution \d+\.\d s; "
-    r"0 unplanned contacts; 0 replans\)"
+    r"0 unplanned contacts; 0 replans; audit: 0 penetrations > 0\.1 mm, \d+ shallower, deepest \d\.\d{3} mm\)"
 )
 
 
