@@ -14,7 +14,7 @@ import numpy as np
 
 from tamp_cli.errors import InputError
 from tamp_cli.generate.scene import DrawFailed, SceneDraw, can_carry
-from tamp_cli.generate.shapes import ObjectShape, draw_shape
+from tamp_cli.generate.shapes import GRASPABLE_WIDTH_M, ObjectShape, draw_shape
 
 #: Objects per scene when not given.
 DEFAULT_OBJECTS = (1, 8)
@@ -113,7 +113,7 @@ def _draw(rng: np.random.Generator, n: int, name: str, seed: int, index: int) ->
         "goals": goals,
     }
     notes = list(draw.notes)
-    fault = _fault(rng, names, assignment, bins, draw) if rng.random() < FAULT_PROBABILITY else None
+    fault = _fault(rng, names, shapes, assignment, bins, draw) if rng.random() < FAULT_PROBABILITY else None
     if fault is not None:
         data["faults"] = [fault]
         notes.append(f"{fault['kind']} fault on {fault['object']}")
@@ -124,6 +124,22 @@ def _draw(rng: np.random.Generator, n: int, name: str, seed: int, index: int) ->
         + (f"; {'; '.join(notes)}" if notes else "")
     )
     return data, notes
+
+
+def graspable_however_it_lands(shape: ObjectShape) -> bool:
+    """Whether an object dropped on the table keeps a side the gripper takes from above, on any face.
+
+    A cylinder that lands on its side rolls (off the table, often), so cylinders never qualify. A box lying
+    on a face shows the other two dimensions from above; on its broad face that is its middle and largest
+    one, so its middle dimension must fit the open gripper. A box 4 x 10 x 10 cm that falls flat is
+    10 x 10 cm across, and no top-down grasp takes it. Trays and mugs land on their bottom or their side and
+    keep a wall or a body to hold.
+    """
+    if shape.kind == "cylinder":
+        return False
+    if shape.kind == "box":
+        return sorted(shape.size_m)[1] <= GRASPABLE_WIDTH_M
+    return True
 
 
 def _kinds(rng: np.random.Generator, n: int) -> list[str]:
@@ -184,15 +200,21 @@ def _wipe_after(
 
 
 def _fault(
-    rng: np.random.Generator, names: list[str], assignment: dict[str, str], bins: list[dict[str, Any]], draw: SceneDraw
+    rng: np.random.Generator,
+    names: list[str],
+    shapes: dict[str, ObjectShape],
+    assignment: dict[str, str],
+    bins: list[dict[str, Any]],
+    draw: SceneDraw,
 ) -> dict[str, Any] | None:
     """A slip early in a transfer, or a first release that lands on a free spot of the table.
 
-    Faults are there to exercise replanning, so they are drawn to leave the task feasible: cylinders do not
-    slip (one that lands on its side rolls off the table), and a missed release lands well inside the table.
+    Faults are there to exercise replanning, so they are drawn to leave the task feasible: only objects that
+    can be grasped from above whichever way they land may slip (:func:`graspable_however_it_lands`), and a
+    missed release lands well inside the table.
     """
     if rng.random() < 0.5:
-        steady = [nm for nm in names if not nm.endswith("_cylinder")]
+        steady = [nm for nm in names if graspable_however_it_lands(shapes[nm])]
         if steady:
             obj = steady[int(rng.integers(len(steady)))]
             return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}

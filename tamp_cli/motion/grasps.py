@@ -78,6 +78,25 @@ def _yaw(quat: Quat) -> float:
     return float(pybullet.getEulerFromQuaternion(quat)[2])
 
 
+def footprint_m(quat_xyzw: Quat, size_m: tuple[float, float, float]) -> tuple[float, float]:
+    """Horizontal extents [m] of a body with bounding box ``size_m`` (its own frame) as it is oriented now,
+    along the two horizontal axes its grasps close along (narrowest first). An upright body gives its own
+    x and y sizes; one that fell over shows the sides it now lies with."""
+    rows = pybullet.getMatrixFromQuaternion(quat_xyzw)  # row-major 3 x 3, columns are the body axes
+    yaw = _yaw(quat_xyzw)
+    extents = []
+    for axis_yaw in (yaw, yaw + math.pi / 2):
+        d = (math.cos(axis_yaw), math.sin(axis_yaw))
+        extents.append(sum(abs(rows[i] * d[0] + rows[3 + i] * d[1]) * size_m[i] for i in range(3)))
+    return min(extents), max(extents)
+
+
+def tilt_rad(quat_xyzw: Quat) -> float:
+    """Angle between a body's z axis and the vertical [rad] (0 for a body standing upright)."""
+    zz = pybullet.getMatrixFromQuaternion(quat_xyzw)[8]
+    return math.acos(max(-1.0, min(1.0, zz)))
+
+
 def grasp_candidates(
     client: int,
     body: int,
@@ -232,10 +251,12 @@ def yaw_of(quat: Quat) -> float:
 __all__ = [
     "Grasp",
     "compose",
+    "footprint_m",
     "grasp_candidates",
     "inverse",
     "pose_above",
     "relative_transform",
+    "tilt_rad",
     "top_down_quat",
     "yaw_of",
     "yaw_rotated",

@@ -9,6 +9,7 @@ admits no next step is dropped and the search goes on with the next one.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,7 +19,14 @@ import pybullet
 from numpy.typing import NDArray
 
 from tamp_cli.motion.context import FailureKind, MotionContext, MotionFailure, Stage, motion_failure_from
-from tamp_cli.motion.grasps import Grasp, grasp_candidates
+from tamp_cli.motion.grasps import (
+    FINGER_CLEARANCE_M,
+    MAX_OPENING_M,
+    Grasp,
+    footprint_m,
+    grasp_candidates,
+    tilt_rad,
+)
 from tamp_cli.motion.ompl_query import MotionStatus
 from tamp_cli.motion.recovery import recover
 from tamp_cli.motion.result import ActionMotion
@@ -31,6 +39,10 @@ FloatArray = NDArray[np.float64]
 
 APPROACH_HEIGHT_M = 0.10
 LIFT_HEIGHT_M = 0.15
+#: A body tilted more than this from upright has fallen over (the messages say so) [rad].
+TOPPLED_RAD = math.radians(30.0)
+#: Widest side the open gripper takes with clearance on both sides [m].
+GRASPABLE_WIDTH_M = 2 * (MAX_OPENING_M - FINGER_CLEARANCE_M)
 #: Free moves to a pre-grasp that may time out before the pick gives up (each costs the time limit).
 MAX_MOVE_TIMEOUTS = 2
 
@@ -189,10 +201,16 @@ class PickPrimitive:
         if named:
             why = f"the finger pads' way down is blocked by {', '.join(named)}"
         else:
-            size = self.scene.sizes[obj]
+            _, quat = w.object_pose(obj)
+            narrow, wide = footprint_m(quat, self.scene.sizes[obj])
+            lies = (
+                f"it has fallen over and lies {narrow * 100:.1f} x {wide * 100:.1f} cm across"
+                if tilt_rad(quat) > TOPPLED_RAD
+                else f"{narrow * 100:.1f} x {wide * 100:.1f} cm across"
+            )
             why = (
-                f"no side of it ({min(size[0], size[1]) * 100:.1f} cm at the narrowest) fits between the open "
-                f"fingers (6.8 cm with clearance), and it has no wall to hold"
+                f"no side of it fits between the open fingers from above ({lies}; the gripper takes "
+                f"{GRASPABLE_WIDTH_M * 100:.1f} cm with clearance), and it has no wall to hold"
             )
         return MotionFailure(FailureKind.NO_CANDIDATE, f"{action}: no grasp fits {obj!r}: {why}", [], Stage.GRASP)
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pybullet
 import pytest
 
 from tamp_cli.motion.context import FailureKind, Stage
@@ -90,3 +91,20 @@ def test_pick_then_place_with_a_destination_releases_into_the_bin(make_rig: Make
     placed = rig.actions.place(1, "place(stick, bin1)", "stick", "bin1")
     assert placed.ok, placed.failure
     assert [s.label for s in placed.segments] == ["transfer", "release", "retreat"]
+
+
+def test_a_box_that_fell_flat_is_refused_with_the_sides_it_lies_with(make_rig: MakeRig) -> None:
+    # 4 x 10.4 x 10.3 cm standing, it is graspable across its 4 cm side; fallen onto that side it is
+    # 10.3 x 10.4 cm across from above, wider than the open gripper in every direction.
+    rig = make_rig([box("slab", (0.5, 0.15), (0.04, 0.104, 0.103))])
+    w = rig.world
+    pos, _ = w.object_pose("slab")
+    w.set_object_pose(
+        "slab",
+        (pos[0], pos[1], rig.actions.scene.top_z + 0.02),
+        tuple(pybullet.getQuaternionFromEuler((0, math.pi / 2, 0.3))),
+    )
+    motion = rig.actions.pick(0, "pick(slab)", "slab")
+    failure = motion.failure
+    assert failure is not None and failure.kind is FailureKind.NO_CANDIDATE
+    assert "fallen over and lies 10.3 x 10.4 cm across" in failure.message, failure.message
