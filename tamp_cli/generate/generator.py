@@ -211,14 +211,20 @@ def _fault(
 
     Faults are there to exercise replanning, so they are drawn to leave the task feasible: only objects that
     can be grasped from above whichever way they land may slip (:func:`graspable_however_it_lands`), and a
-    missed release lands well inside the table.
+    missed release lands well inside the table (dropped from above a bin's rim, an object may land on any face,
+    so the same objects qualify).
     """
     if rng.random() < 0.5:
         steady = [nm for nm in names if graspable_however_it_lands(shapes[nm])]
         if steady:
             obj = steady[int(rng.integers(len(steady)))]
             return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}
-    on_table = [nm for nm in names if next(b for b in bins if b["name"] == assignment[nm])["pose"]["position_m"][2] > 0]
+    on_table = [
+        nm
+        for nm in names
+        if next(b for b in bins if b["name"] == assignment[nm])["pose"]["position_m"][2] > 0
+        and graspable_however_it_lands(shapes[nm])  # it falls from above the bin's rim onto the table
+    ]
     if not on_table:  # a release beside a floor bin would land on the floor, out of reach
         return None
     obj = on_table[int(rng.integers(len(on_table)))]

@@ -138,7 +138,7 @@ def test_cli_writes_valid_files(tmp_path: Path, runner) -> None:  # type: ignore
     assert bad.exit_code == 2 and bad.stderr.startswith("error: --objects") and bad.stderr.count("\n") == 1
 
 
-def test_only_objects_that_stay_graspable_however_they_land_may_slip() -> None:
+def test_only_objects_that_stay_graspable_however_they_land_may_slip_or_miss_the_bin() -> None:
     from tamp_cli.generate.generator import graspable_however_it_lands
     from tamp_cli.generate.shapes import ObjectShape
 
@@ -147,15 +147,13 @@ def test_only_objects_that_stay_graspable_however_they_land_may_slip() -> None:
 
     assert graspable_however_it_lands(a_box(0.04, 0.05, 0.10))  # flat on its broad face: 5 cm across
     assert not graspable_however_it_lands(a_box(0.04, 0.104, 0.103))  # flat: 10.3 x 10.4 cm, no grasp
-    slips = 0
+    kinds: Counter[str] = Counter()
     for seed in range(3):
         for scene in generate_scenes(seed=seed, count=80):
             for fault in scene.data.get("faults", []):
-                if fault["kind"] != "slip":
-                    continue
-                slips += 1
+                kinds[fault["kind"]] += 1
                 obj = next(o for o in scene.data["objects"] if o["name"] == fault["object"])
                 assert obj["shape"]["kind"] != "cylinder", scene.name
                 if obj["shape"]["kind"] == "box":
                     assert sorted(obj["shape"]["size_m"])[1] <= 0.068, (scene.name, obj)
-    assert slips >= 10
+    assert kinds["slip"] >= 10 and kinds["release_offset"] >= 4, kinds
