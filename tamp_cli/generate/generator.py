@@ -209,24 +209,24 @@ def _fault(
 ) -> dict[str, Any] | None:
     """A slip early in a transfer, or a first release that lands on a free spot of the table.
 
-    Faults are there to exercise replanning, so they are drawn to leave the task feasible: only objects that
-    can be grasped from above whichever way they land may slip (:func:`graspable_however_it_lands`), and a
-    missed release lands well inside the table (dropped from above a bin's rim, an object may land on any face,
-    so the same objects qualify).
+    Faults are there to exercise replanning, so they are drawn to leave the task feasible. The object must
+    be bound for a bin on the table: the transfer to a floor bin leaves the table early, and what drops
+    there lands on the floor, out of reach. And it must stay graspable from above however it lands
+    (:func:`graspable_however_it_lands`), since a slipped object, or one released from above a bin's rim
+    onto the table, may land on any face. A missed release lands well inside the table.
     """
-    if rng.random() < 0.5:
-        steady = [nm for nm in names if graspable_however_it_lands(shapes[nm])]
-        if steady:
-            obj = steady[int(rng.integers(len(steady)))]
-            return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}
-    on_table = [
+    candidates = [
         nm
         for nm in names
         if next(b for b in bins if b["name"] == assignment[nm])["pose"]["position_m"][2] > 0
-        and graspable_however_it_lands(shapes[nm])  # it falls from above the bin's rim onto the table
+        and graspable_however_it_lands(shapes[nm])
     ]
-    if not on_table:  # a release beside a floor bin would land on the floor, out of reach
+    if not candidates:
         return None
+    if rng.random() < 0.5:
+        obj = candidates[int(rng.integers(len(candidates)))]
+        return {"kind": "slip", "object": obj, "at_fraction": round(float(rng.uniform(0.05, 0.25)), 2)}
+    on_table = candidates
     obj = on_table[int(rng.integers(len(on_table)))]
     spec = next(b for b in bins if b["name"] == assignment[obj])
     bx, by, _ = spec["pose"]["position_m"]

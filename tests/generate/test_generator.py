@@ -138,7 +138,7 @@ def test_cli_writes_valid_files(tmp_path: Path, runner) -> None:  # type: ignore
     assert bad.exit_code == 2 and bad.stderr.startswith("error: --objects") and bad.stderr.count("\n") == 1
 
 
-def test_only_objects_that_stay_graspable_however_they_land_may_slip_or_miss_the_bin() -> None:
+def test_faults_only_for_objects_bound_for_a_table_bin_and_graspable_however_they_land() -> None:
     from tamp_cli.generate.generator import graspable_however_it_lands
     from tamp_cli.generate.shapes import ObjectShape
 
@@ -153,6 +153,8 @@ def test_only_objects_that_stay_graspable_however_they_land_may_slip_or_miss_the
             for fault in scene.data.get("faults", []):
                 kinds[fault["kind"]] += 1
                 obj = next(o for o in scene.data["objects"] if o["name"] == fault["object"])
+                target = scene.data["goals"]["in_bin"][obj["name"]]
+                assert next(b for b in scene.data["bins"] if b["name"] == target)["pose"]["position_m"][2] > 0
                 assert obj["shape"]["kind"] != "cylinder", scene.name
                 if obj["shape"]["kind"] == "box":
                     assert sorted(obj["shape"]["size_m"])[1] <= 0.068, (scene.name, obj)
