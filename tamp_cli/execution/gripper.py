@@ -7,9 +7,10 @@ at their current relative pose (constraint frames are the bodies' centre-of-mass
 requires), the fingers keep squeezing ``grip_squeeze_m`` inside the contact width with
 ``grip_force_n``, and the world records the attachment (``World.attach``).
 
-OPEN: the constraint is removed (``World.detach``), the fingers open to the segment's
-``finger_opening_m`` (at most the URDF's 0.04 m) and physics runs until the released object has been
-at rest for ``rest_steps`` steps (bounded by ``release_max_steps``).
+OPEN: the fingers open to the segment's ``finger_opening_m`` (at most the URDF's 0.04 m) while the
+constraint still holds the object, so that the pads leave it; then the constraint is removed
+(``World.detach``) and physics runs until the released object has been at rest for ``rest_steps`` steps
+(bounded by ``release_max_steps``).
 """
 
 from __future__ import annotations
@@ -144,14 +145,20 @@ def open_and_release(ex: PhysicsExecutor, seg: Segment, outcome: SegmentOutcome)
             if float(np.max(np.abs(ex.finger_positions() - ex.finger_target_m))) < 1e-3:
                 return
         return
+    ex.finger_target_m = min(seg.finger_opening_m, FINGER_URDF_MAX_M)
+    ex.finger_force_n = s.finger_force_n
     if ex.held != seg.obj:
         outcome.status = SegmentStatus.NOT_HELD
         outcome.message = f"cannot release {seg.obj}: the hand holds {ex.held or 'nothing'}"
     else:
+        # Open first, let go once the fingers have left the object: released while the pads still pressed on
+        # it, an object can stay hung on one finger (Bullet's soft finger contacts hold it by friction).
+        for _ in range(s.grasp_max_steps):
+            ex.step()
+            if float(np.max(np.abs(ex.finger_positions() - ex.finger_target_m))) < 1e-3:
+                break
         detach(ex)
     body = ex.world.body_id(seg.obj)
-    ex.finger_target_m = min(seg.finger_opening_m, FINGER_URDF_MAX_M)
-    ex.finger_force_n = s.finger_force_n
     still = 0
     for _ in range(s.release_max_steps):
         ex.step()

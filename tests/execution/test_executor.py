@@ -132,3 +132,28 @@ def test_a_segment_that_starts_elsewhere_is_joined_smoothly(pick_plan: PickPlan,
 def test_settings_reject_bad_values(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=f"`{field}` must be"):
         ExecutionSettings(**{field: value})
+
+
+def test_a_release_lets_go_only_once_the_fingers_have_left_the_object(
+    pick_plan: PickPlan, exec_world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Let go while the pads still press on it, and an object can stay hung on one finger by friction (a
+    # 6.9 x 5.9 cm box did, in a generated scene). The fingers must open first, the grasp go after.
+    from tamp_cli.execution import gripper
+
+    at_detach: list[tuple[np.ndarray, tuple[bool, bool]]] = []
+    real_detach = gripper.detach
+
+    def watched(ex: PhysicsExecutor) -> str | None:
+        at_detach.append((ex.finger_positions(), gripper.fingers_touching(ex, exec_world.body_id("box"))))
+        return real_detach(ex)
+
+    monkeypatch.setattr(gripper, "detach", watched)
+    with PhysicsExecutor(exec_world, pick_plan.scenario) as ex:
+        outcomes = [ex.execute_segment(seg) for seg in pick_plan.segments]
+    assert all(o.ok for o in outcomes)
+    assert len(at_detach) == 1
+    fingers, touching = at_detach[0]
+    assert np.all(fingers > gripper.FINGER_URDF_MAX_M - 1e-3), fingers
+    assert touching == (False, False)
+    assert locate(exec_world, pick_plan.scenario, "box").relation is Relation.IN_BIN
