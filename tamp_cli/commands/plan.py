@@ -43,7 +43,12 @@ def plan_command(
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Output folder; default runs/<scenario>-<timestamp>/.")
     ] = None,
-    record: Annotated[bool, typer.Option("--record", help="Also write execution.gif.")] = False,
+    record: Annotated[
+        str | None,
+        typer.Option(
+            "--record", metavar="gif|mp4", help="Also write execution.gif or execution.mp4 (mp4 needs tamp[video])."
+        ),
+    ] = None,
     max_replans: Annotated[
         int, typer.Option("--max-replans", min=0, help="Task replans allowed after geometric failures.")
     ] = 5,

@@ -24,7 +24,7 @@ class RunOptions:
         max_replans: how many times a geometric failure or a divergence may send the run back to the task
             planner before it gives up.
         out_dir: where report.json and the other outputs go.
-        record: also write an animation of the execution.
+        record: also write an animation of the execution in this format (``gif`` or ``mp4``); None: none.
         render: write final.png.
         checker: the planners' collision checker (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
         execution: physics settings (None: the defaults of :class:`ExecutionSettings`).
@@ -37,7 +37,7 @@ class RunOptions:
     params: dict[str, Any] = field(default_factory=dict)
     max_replans: int = 5
     out_dir: Path | None = None
-    record: bool = False
+    record: str | None = None
     render: bool = True
     checker: str = DEFAULT_CHECKER
     execution: ExecutionSettings | None = None
@@ -57,8 +57,13 @@ class RunOptions:
         """Scenario settings, overridden by every option that is not None; ``params`` are merged.
 
         Raises:
-            InputError: ``seed`` or ``time_limit_s`` is outside its documented range.
+            InputError: ``seed`` or ``time_limit_s`` is outside its documented range; an unknown ``record``
+                format, or ``mp4`` without imageio-ffmpeg.
         """
+        if rest.get("record") is not None:
+            from tamp_cli.execution.render import check_record_format
+
+            rest["record"] = check_record_format(str(rest["record"]))
         p = scenario.planning
         merged = dict(p.params) | dict(params or {})
         return cls(

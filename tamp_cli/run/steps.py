@@ -177,6 +177,8 @@ class StepRunner:
                     self.emit(FaultEvent(FaultKind.SLIP, slipped or "", seg.action))
                     self.report.faults.append(f"{slipped} slipped out of the gripper during {seg.action}")
                     continue
+                if self.recorder is not None:
+                    self.recorder.label = f"step {piece.action_index + 1}: {piece.action} / {piece.label}"
                 outcome = self.executor.execute_segment(piece, on_frame=self.recorder)
                 self.checks[id(outcome)] = check
                 outcomes.append(outcome)

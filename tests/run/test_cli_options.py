@@ -75,11 +75,12 @@ def test_json_prints_the_report(plan_run: PlanRunner) -> None:
 
 
 def test_record_writes_an_animation(plan_run: PlanRunner) -> None:
-    run = plan_run(CHEAP, "--record")
+    run = plan_run(CHEAP, "--record", "gif")
     assert run.result.exit_code == 1  # the scenario fails on purpose, after executing two actions
     report = run.json("report.json")
     assert report["outputs"]["recording"] == str(run.out / "execution.gif")
     with Image.open(run.out / "execution.gif") as gif:
         assert gif.format == "GIF"
         assert gif.n_frames > 10
-    assert report["options"]["record"] is True
+        assert gif.size == (640, 480)
+    assert report["options"]["record"] == "gif"
