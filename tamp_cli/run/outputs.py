@@ -1,7 +1,8 @@
 """The files a run leaves in its output folder, each written atomically.
 
 report.json is written last and always (even when the run failed, and even when another output could not
-be produced), so a failed run still says what was done.
+be produced), so a failed run still says what was done. report.html, written just before it, shows the
+same run for a person (:mod:`tamp_cli.report_html`).
 """
 
 from __future__ import annotations
@@ -46,17 +47,28 @@ def write_outputs(
         produced["domain"], produced["problem"] = write_pddl(build_problem(scenario), out)
         produced["trajectory"] = write_trajectory(out / "trajectory.json", scenario.name, executed)
         if options.render and not world.closed:
-            from tamp_cli.execution.render import render_png
+            from tamp_cli.run.pictures import write_final
 
-            produced["final_png"] = render_png(world, out / "final.png")
+            produced["final_png"] = write_final(world, report, scenario, out / "final.png")
         if coverage is not None and scenario.goals.clean is not None:
-            produced["coverage_png"] = coverage.write_png(out / "coverage.png")
+            from tamp_cli.run.pictures import write_coverage
+
+            produced["coverage_png"] = write_coverage(coverage, scenario, out / "coverage.png")
         if recorder is not None and recorder.frames:
-            produced["recording"] = recorder.write(out / "execution.gif")
+            produced["recording"] = recorder.write(out / f"execution.{options.record or 'gif'}")
     except TampError as exc:
         log.warning("an output could not be written: %s", exc)
         report.outputs["error"] = exc.message
     finally:
         report.outputs.update({k: str(v) for k, v in produced.items()})
+        report.outputs["report_html"] = str(out / "report.html")
         report.outputs["report"] = str(out / "report.json")
+        try:
+            from tamp_cli.report_html import write_plan_html
+
+            write_plan_html(out / "report.html", report, scenario)
+        except TampError as exc:
+            log.warning("report.html could not be written: %s", exc)
+            report.outputs.pop("report_html")
+            report.outputs["error"] = exc.message
         write_report(out / "report.json", report)
