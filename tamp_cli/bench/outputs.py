@@ -7,6 +7,7 @@ Layout (docs/benchmark.md, "Outputs")::
     logs/<key>.log       the ompl.tools.Benchmark log of each complete experiment
     benchmark.db         ompl_benchmark_statistics' SQLite database of those logs (Planner Arena)
     success.png, path_length.png, planning_time.png
+    report.html          the tables and plots in one self-contained page
     progress.csv, anytime.png   best cost over time of the runs that report it (anytime planners)
 """
 
@@ -103,4 +104,7 @@ def write_outputs(
             written.files.append(write_anytime_plot(series, planners, limit, out / "anytime.png"))
     except ImportError as exc:  # matplotlib is a core dependency; keep the data if it is broken
         written.warnings.append(f"plots not written: {exc}")
+    from tamp_cli.report_html import write_bench_html
+
+    written.files.append(write_bench_html(out / "report.html", summary, planners, written.files))
     return written

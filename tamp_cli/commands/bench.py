@@ -257,7 +257,9 @@ def _render(result: BenchResult) -> None:
             f"({scene.get('endpoints')}); pairs: {summary.get('pairs')}"
             + (", paper settings" if summary.get("paper_settings") else "")
         )
-    table = Table(title=Text(f"Table I: mean raw path length [rad] and successful paths (seed {summary['seed']})"))
+    from tamp_cli.bench.titles import table_title
+
+    table = Table(title=Text(table_title(summary)))
     table.add_column(first)
     if free:
         table.add_column("straight\nfree", justify="right")
