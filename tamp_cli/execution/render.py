@@ -173,8 +173,9 @@ class Recorder:
 
     Pass it as ``on_frame`` to :meth:`~tamp_cli.execution.executor.PhysicsExecutor.execute`: it
     captures one frame every ``every_steps`` physics steps (default 48: 5 frames per simulated
-    second at 240 Hz; a 640x480 frame costs about 2.6 times a 320x240 one). When ``max_frames`` is reached it drops every other frame and halves its rate,
-    so memory stays bounded and the animation still spans the whole run. Set :attr:`label` to what is
+    second at 240 Hz; a 640x480 frame costs about 2.6 times a 320x240 one). When ``max_frames`` is
+    reached it drops every other frame and halves its rate, so memory stays bounded and the animation
+    still spans the whole run. Set :attr:`label` to what is
     being executed (e.g. ``pick(tray1, table1, l_gripper) / approach``); frames captured while it is set
     carry it in a strip across their top.
 

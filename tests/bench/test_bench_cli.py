@@ -111,6 +111,8 @@ def test_log_is_written_by_benchmark_and_loads_into_planner_arena_db(
 
 def test_table_is_shaped_like_table_one(small_sweep: tuple[Path, str]) -> None:
     _, stdout = small_sweep
-    assert "Table suite (the source paper's Table I): mean raw path length [rad] and successful paths (seed 3)" in stdout
+    assert (
+        "Table suite (the source paper's Table I): mean raw path length [rad] and successful paths (seed 3)" in stdout
+    )
     for token in ("ompl.RRTConnect", "psbirrt", "birrt", "3.13", "4.00", "3/3", "med time ms"):
         assert token in stdout
