@@ -19,6 +19,7 @@ on the held object, the sponge on the table) are listed apart. See docs/safety.m
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -189,12 +190,17 @@ def audit_execution(
     time_step_s: float,
     tolerance_m: float = DEFAULT_TOLERANCE_M,
     base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+    prefilter: bool = True,
 ) -> AuditResult:
-    """Replay ``log`` (recorded while executing ``segments``, in order) in a new world and measure it."""
+    """Replay ``log`` (recorded while executing ``segments``, in order) in a new world and measure it.
+
+    ``prefilter`` skips the pairs whose AABBs are farther apart than :data:`TOUCH_M` (the same result,
+    several times faster; ``tests/safety/test_audit.py`` compares the two).
+    """
     t0 = time.perf_counter()
     result = AuditResult(tolerance_m, base_tolerance_m, log.every_steps, 1.0 / (time_step_s * log.every_steps))
     with World.from_scenario(scenario) as world:
-        _Replay(world, log, segments, result).run()
+        _Replay(world, log, segments, result, prefilter).run()
     result.wall_time_s = time.perf_counter() - t0
     return result
 
@@ -202,7 +208,9 @@ def audit_execution(
 class _Replay:
     """Sets each recorded state in ``world`` and measures it."""
 
-    def __init__(self, world: World, log: StateLog, segments: list[Segment], result: AuditResult) -> None:
+    def __init__(
+        self, world: World, log: StateLog, segments: list[Segment], result: AuditResult, prefilter: bool
+    ) -> None:
         self.w, self.log, self.segments, self.result = world, log, segments, result
         c = world.client
         self.bodies = {name: world.body_id(name) for name in world.body_names}
@@ -213,6 +221,9 @@ class _Replay:
         self._unallowed: dict[tuple[int, str, str], AuditPair] = {}
         self._allowed: dict[tuple[int, str, str], AuditPair] = {}
         self._shallow: dict[tuple[int, str, str], AuditPair] = {}
+        self.prefilter = prefilter
+        self.geometric = tuple(world.geometric_links)
+        self._boxes = {b: _aabb(b, pb.BASE_LINK, c) for b in self.bodies.values()}  # static ones never move
 
     def run(self) -> None:
         w, c, log = self.w, self.w.client, self.log
@@ -224,9 +235,35 @@ class _Replay:
                 pybullet.resetBasePositionAndOrientation(body, pose[:3].tolist(), pose[3:].tolist(), physicsClientId=c)
             self._measure(k)
         self.result.n_states = len(log)
-        self.result.unallowed = list(self._unallowed.values())
-        self.result.shallow = [p for key, p in self._shallow.items() if key not in self._unallowed]
-        self.result.allowed = list(self._allowed.values())
+        self.result.unallowed = _ordered(self._unallowed.values())
+        self.result.shallow = _ordered(p for key, p in self._shallow.items() if key not in self._unallowed)
+        self.result.allowed = _ordered(self._allowed.values())
+
+    def _queries(self, held_body: int | None) -> list[tuple[int, int, int | None, int | None]]:
+        """(body A, body B, link A or None: all, link B or None: all) to measure at the current state: the robot
+        and the watched held object against every body, and the robot's self pairs. With the prefilter, only
+        the pairs whose AABBs (which contain the geometry) come within :data:`TOUCH_M` of each other: farther
+        pairs cannot have a point closer than it, so ``getClosestPoints`` would return nothing for them."""
+        c, robot = self.w.client, self.w.robot
+        bodies = list(self.bodies.values())
+        if not self.prefilter:
+            out: list[tuple[int, int, int | None, int | None]] = [(robot, b, None, None) for b in bodies]
+            out += [(held_body, b, None, None) for b in bodies if held_body is not None and b != held_body]
+            return out + [(robot, robot, a, b) for a, b in self.self_pairs]
+        for b in self.movable:
+            self._boxes[b] = _aabb(b, pb.BASE_LINK, c)
+        body_boxes = np.stack([self._boxes[b] for b in bodies])
+        link_boxes = np.stack([_aabb(robot, link, c) for link in self.geometric])
+        near = _overlaps(link_boxes, body_boxes)
+        out = [(robot, bodies[j], self.geometric[i], None) for i, j in zip(*np.nonzero(near), strict=True)]
+        if held_body is not None:
+            held_near = _overlaps(self._boxes[held_body][None], body_boxes)[0]
+            out += [(held_body, bodies[j], None, None) for j in np.nonzero(held_near)[0] if bodies[j] != held_body]
+        row = {link: i for i, link in enumerate(self.geometric)}
+        for a, b in self.self_pairs:
+            if _overlaps(link_boxes[row[a]][None], link_boxes[row[b]][None])[0, 0]:
+                out.append((robot, robot, a, b))
+        return out
 
     def exempt(self, index: int, held: str | None) -> frozenset[PairKey]:
         key = (index, held)
@@ -246,14 +283,14 @@ class _Replay:
         watch_held = held_body is not None and not (
             0 <= index < len(self.segments) and self.segments[index].kind is SegmentKind.CLOSE
         )
-        queries: list[tuple[int, int, int | None, int | None]] = [(robot, b, None, None) for b in self.bodies.values()]
-        if watch_held:
-            assert held_body is not None
-            queries += [(held_body, b, None, None) for b in self.bodies.values() if b != held_body]
-        queries += [(robot, robot, a, b) for a, b in self.self_pairs]
+        queries = self._queries(held_body if watch_held else None)
         self.result.n_queries += len(queries)
         for body_a, body_b, link_a, link_b in queries:
-            kwargs = {} if link_a is None else {"linkIndexA": link_a, "linkIndexB": link_b}
+            kwargs = {}
+            if link_a is not None:
+                kwargs["linkIndexA"] = link_a
+            if link_b is not None:
+                kwargs["linkIndexB"] = link_b
             for pt in pybullet.getClosestPoints(body_a, body_b, TOUCH_M, physicsClientId=c, **kwargs):
                 d = float(pt[pb.CONTACT_DISTANCE])
                 la, lb = int(pt[pb.CONTACT_LINK_A]), int(pt[pb.CONTACT_LINK_B])
@@ -293,3 +330,22 @@ class _Replay:
         if pair.last_time_s != t:
             pair.n_states += 1
         pair.last_time_s = t
+
+
+def _aabb(body: int, link: int, client: int) -> NDArray[np.float64]:
+    """PyBullet's AABB of one link (it contains the link's collision geometry), shape (2, 3) [m]."""
+    lo, hi = pybullet.getAABB(body, link, physicsClientId=client)
+    return np.array((lo, hi), dtype=float)
+
+
+def _overlaps(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """(len(a), len(b)): whether boxes ``a[i]`` and ``b[j]`` (each (2, 3)) come within :data:`TOUCH_M`."""
+    lo_a, hi_a = a[:, None, 0, :], a[:, None, 1, :]
+    lo_b, hi_b = b[None, :, 0, :], b[None, :, 1, :]
+    near: NDArray[np.bool_] = np.all((lo_a <= hi_b + TOUCH_M) & (lo_b <= hi_a + TOUCH_M), axis=2)
+    return near
+
+
+def _ordered(pairs: Iterable[AuditPair]) -> list[AuditPair]:
+    """In execution order: by segment, first time seen, then names."""
+    return sorted(pairs, key=lambda p: (p.segment_index, p.first_time_s, p.part, p.other))

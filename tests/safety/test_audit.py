@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tamp_cli.execution.audit import StateLog, audit_execution
+from tamp_cli.execution.audit import AuditResult, StateLog, audit_execution
 from tamp_cli.execution.executor import PhysicsExecutor
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.scenario import Scenario, load_scenario
@@ -61,6 +61,9 @@ def test_under_physics_the_wrist_pressing_on_the_table_is_an_unallowed_contact(s
     assert audit.deepest_unallowed_m > 0.0 and "table1" in audit.deepest_unallowed
     assert all(p.part != "sponge" for p in audit.unallowed + audit.shallow)  # the entry allows it
     assert all(p.part in {"sponge"} | GRIPPER_LINKS for p in audit.allowed)
+    _same_without_prefilter(
+        audit, audit_execution(scenario, states, segments, time_step_s=TIME_STEP_S, prefilter=False)
+    )
 
 
 def test_a_penetration_deeper_than_the_tolerance_is_reported_with_segment_time_and_depth(scenario: Scenario) -> None:
@@ -88,3 +91,15 @@ def test_a_penetration_deeper_than_the_tolerance_is_reported_with_segment_time_a
     wrist_ok = Allowance("table1", frozenset({hit.part}), "sponge", Scope.PRIMITIVE, "test", "the test allows it")
     allowed = audit_execution(scenario, states, _segments(wrist_ok), time_step_s=TIME_STEP_S)
     assert all(p.part != hit.part for p in allowed.unallowed) and any(p.part == hit.part for p in allowed.allowed)
+    _same_without_prefilter(
+        audit, audit_execution(scenario, states, segments, time_step_s=TIME_STEP_S, prefilter=False)
+    )
+
+
+def _same_without_prefilter(fast: AuditResult, full: AuditResult) -> None:
+    """The AABB prefilter only skips queries that could not return a point: every finding is the same."""
+    strip = {"n_queries", "wall_time_s"}
+    assert {k: v for k, v in fast.as_dict().items() if k not in strip} == {
+        k: v for k, v in full.as_dict().items() if k not in strip
+    }
+    assert fast.n_queries < full.n_queries
