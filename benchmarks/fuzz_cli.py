@@ -5,8 +5,8 @@ with a time limit and checks four oracles:
 
 * **internal**: exit code 70 (an internal error where the input is at fault);
 * **hang**: no exit within ``--timeout`` seconds (the process group is killed);
-* **multi-line**: an error that is not exactly one ``error: ...`` line on stderr (Typer's own usage
-  errors, ``Usage: ... Error: ...``, are counted apart as **usage**: docs/cli.md documents that form);
+* **multi-line**: an error that is not exactly one ``error: ...`` line on stderr (Click's
+  ``Usage: ... Error: ...`` box among them, also counted as **usage**);
 * **out of range**: exit 0 for a number outside the range that docs/scenario-format.md documents.
 
 A sample of the cases that validate also runs ``tamp plan FILE --task-only`` (``--task-sample``), under
@@ -128,9 +128,9 @@ def _run(args: list[str], cwd: Path, timeout: float) -> dict[str, Any]:
         "hang": hang,
         "internal": rc == 70 or "internal error" in stderr,
         "lines": len(lines),
-        # Typer's own usage errors (an option it rejects) have a documented 4-line form: counted apart.
-        "multi_line": not hang and rc != 0 and not one_line and not stderr.startswith("Usage:"),
-        "usage": stderr.startswith("Usage:"),
+        "multi_line": not hang and rc != 0 and not one_line,
+        # Click's four-line ``Usage: ... Error: ...`` box (also counted as multi-line): tamp prints none.
+        "usage": "Usage:" in stderr,
         "stderr": stderr[:400],
         "stdout_bytes": len(out),
     }

@@ -1,5 +1,5 @@
 """Allow ``python -m tamp_cli``."""
 
-from tamp_cli.main import run
+from tamp_cli.entry import run
 
 run()

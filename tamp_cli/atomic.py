@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import enum
 import json
+import logging
 import os
 import tempfile
 from collections.abc import Callable
@@ -14,6 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from tamp_cli.errors import OutputError
+
+log = logging.getLogger(__name__)
 
 
 def ensure_dir(path: Path) -> Path:
@@ -47,6 +50,7 @@ def write_with(path: Path, writer: Callable[[Path], object]) -> Path:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+    log.info("wrote %s", path)
     return path
 
 

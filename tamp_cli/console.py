@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import os
 import sys
+import traceback
 from collections.abc import Iterator
 from typing import Any
 
@@ -27,6 +29,39 @@ def stdout() -> Console:
 def stderr() -> Console:
     """Console for diagnostics."""
     return Console(file=sys.stderr, highlight=False, soft_wrap=True, markup=False)
+
+
+_VERBOSE = [False]
+
+
+class _StderrHandler(logging.StreamHandler):  # type: ignore[type-arg]
+    """Writes to whatever ``sys.stderr`` is at the time (Typer's test runner swaps it per call)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.stream = sys.stderr
+        super().emit(record)
+
+
+_HANDLER = _StderrHandler()
+_HANDLER.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+#: The loggers ``-v`` shows: the pipeline's and the planners'.
+LIBRARY_LOGGERS = ("tamp_cli", "planners")
+
+
+def set_verbose(on: bool) -> None:
+    """``tamp -v``: the library's log (INFO and up) goes to stderr, and replaces the spinner."""
+    _VERBOSE[0] = on
+    for name in LIBRARY_LOGGERS:
+        logger = logging.getLogger(name)
+        logger.removeHandler(_HANDLER)
+        if on:
+            logger.addHandler(_HANDLER)
+        logger.setLevel(logging.INFO if on else logging.NOTSET)
+
+
+def verbose() -> bool:
+    """Whether ``-v`` was given."""
+    return _VERBOSE[0]
 
 
 def debug_enabled() -> bool:
@@ -59,32 +94,35 @@ def abort(message: str, code: int) -> typer.Exit:
 def cli_errors() -> Iterator[None]:
     """Map library errors to one line on stderr and the documented exit code.
 
-    Under ``TAMP_DEBUG=1`` the exception propagates with its traceback.
+    Under ``TAMP_DEBUG=1`` the traceback comes first; the error line and the exit code stay the same.
     """
     try:
         yield
     except TampError as exc:
-        if debug_enabled():
-            raise
+        _traceback()
         raise abort(exc.message, exc.exit_code) from None
     except _planner_errors() as exc:  # bad planner name or setting, raised by the planners library
-        if debug_enabled():
-            raise
+        _traceback()
         # args[0], not str(): some are KeyErrors, whose str() wraps the message in quotes.
         raise abort(str(exc.args[0]) if exc.args else str(exc), EXIT_BAD_INPUT) from None
     except KeyboardInterrupt:
-        if debug_enabled():
-            raise
+        _traceback()
         raise abort("interrupted", EXIT_INTERRUPTED) from None
     except (typer.Exit, typer.Abort):
         raise
     except Exception as exc:
-        if debug_enabled():
-            raise
+        _traceback()
         raise abort(
             f"internal error: {type(exc).__name__}: {exc} (run with TAMP_DEBUG=1 for the traceback)",
             EXIT_INTERNAL,
         ) from None
+
+
+def _traceback() -> None:
+    """Under ``TAMP_DEBUG=1``, print the exception being handled with its traceback to stderr."""
+    if debug_enabled():
+        traceback.print_exc(file=sys.stderr)
+        sys.stderr.flush()
 
 
 def _planner_errors() -> tuple[type[BaseException], ...]:

@@ -16,12 +16,15 @@ from tamp_cli.commands.plan import plan_command
 from tamp_cli.commands.scenarios import app as scenarios_app
 from tamp_cli.commands.schema import schema_command
 from tamp_cli.commands.validate import validate_command
+from tamp_cli.console import set_verbose
+from tamp_cli.usage import TampGroup
 
 app = typer.Typer(
     name="tamp",
     help="Task-and-motion planning for a Franka Panda: YAML scenario -> PDDL plan -> OMPL motions -> PyBullet.",
+    cls=TampGroup,
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,
 )
@@ -41,10 +44,7 @@ def _main(
     verbose: bool = typer.Option(False, "--verbose", "-v", help="Log what the library does to stderr."),
 ) -> None:
     """Exit codes: 0 success, 1 no plan or failed goal, 2 bad input, 3 output not writable, 70 internal error."""
-    if verbose:
-        import logging
-
-        logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    set_verbose(verbose)
 
 
 app.command("plan")(plan_command)

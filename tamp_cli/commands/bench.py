@@ -208,27 +208,11 @@ def bench_command(
 
 
 def _run_with_progress(run_bench: Any, config: Any) -> BenchResult:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     from tamp_cli.bench import BenchHooks
+    from tamp_cli.progress import BenchProgress
 
-    with Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=stderr(),
-        transient=True,
-    ) as progress:
-        task = progress.add_task("preparing", total=None)
-
-        def on_start(total: int, experiments: int) -> None:
-            progress.update(task, total=total, description=f"bench ({experiments} experiments)")
-
-        def on_record(record: Any) -> None:
-            progress.update(task, advance=1, description=f"{record.problem} {record.planner}")
-
-        result: BenchResult = run_bench(config, BenchHooks(on_start, on_record))
+    with BenchProgress(stderr()) as progress:
+        result: BenchResult = run_bench(config, BenchHooks(progress.on_start, progress.on_record))
         return result
 
 

@@ -9,8 +9,9 @@ from typing import Annotated, Any
 import typer
 
 from tamp_cli.commands.args import ScenarioArg
-from tamp_cli.console import abort, cli_errors, print_json, stdout
+from tamp_cli.console import abort, cli_errors, print_json, stderr, stdout, verbose
 from tamp_cli.errors import EXIT_NO_PLAN, InputError
+from tamp_cli.progress import StageSpinner
 
 
 def parse_params(pairs: list[str] | None) -> dict[str, str]:
@@ -67,14 +68,14 @@ def plan_command(
     ] = True,
 ) -> None:
     """Plan and run SCENARIO: task plan (Fast Downward), motions (OMPL), physics (PyBullet), verified goals."""
-    with cli_errors():
+    with cli_errors(), StageSpinner(stderr(), "tamp plan", enabled=not verbose()) as spinner:
         from tamp_cli.scenario import load_scenario
         from tamp_cli.shipped import resolve_scenario
 
         scenario_file = resolve_scenario(scenario)
         loaded = load_scenario(scenario_file)
         if task_only:
-            _task_only(loaded, as_json)
+            _task_only(loaded, as_json, spinner)
             return
         from planners import planner_names
         from tamp_cli.errors import UnknownNameError, did_you_mean
@@ -94,8 +95,9 @@ def plan_command(
         from tamp_cli.motion.ompl_query import check_planner_params
 
         check_planner_params(options.planner, options.params)  # a bad --param fails now, not mid-run
-        view = _TerminalView(enabled=not as_json)
+        view = _TerminalView(enabled=not as_json, spinner=spinner)
         report = run_scenario(loaded, options, scenario_file=str(scenario_file), on_event=view.on_event)
+        spinner.pause()
         if as_json:
             print_json(report.as_dict())
         else:
@@ -107,15 +109,22 @@ def plan_command(
 class _TerminalView:
     """Live text output: the plan, one line per action, replans, goals."""
 
-    def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled
+    def __init__(self, enabled: bool, spinner: StageSpinner) -> None:
+        self.enabled, self.spinner = enabled, spinner
         self.out = stdout()
 
     def on_event(self, event: Any) -> None:
-        from tamp_cli.run.events import ActionEvent, FaultEvent, GoalEvent, PlanEvent, ReplanEvent, StepStatus
-
         if not self.enabled:
             return
+        self.spinner.pause()  # the spinner shares the terminal: hide it while a line is printed
+        try:
+            self._print(event)
+        finally:
+            self.spinner.resume()
+
+    def _print(self, event: Any) -> None:
+        from tamp_cli.run.events import ActionEvent, FaultEvent, GoalEvent, PlanEvent, ReplanEvent, StepStatus
+
         match event:
             case PlanEvent(attempt=attempt, plan=plan):
                 title = "task plan" if attempt == 0 else f"new task plan (attempt {attempt + 1})"
@@ -155,10 +164,11 @@ class _TerminalView:
             self.out.print(f"outputs: {Path(report.outputs['report']).parent}")
 
 
-def _task_only(loaded: Any, as_json: bool) -> None:
+def _task_only(loaded: Any, as_json: bool, spinner: StageSpinner) -> None:
     from tamp_cli.task import solve_task
 
     plan = solve_task(loaded)
+    spinner.pause()
     if as_json:
         print_json(
             {"scenario": loaded.name, "planner": plan.planner, "plan": plan.as_strings(), "task_time_s": plan.time_s}

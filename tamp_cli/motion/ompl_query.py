@@ -10,15 +10,19 @@ execute it.
 from __future__ import annotations
 
 import enum
+import functools
+import logging
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ParamSpec
 
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+log = logging.getLogger(__name__)
+P = ParamSpec("P")
 
 
 class MotionStatus(enum.Enum):
@@ -134,6 +138,23 @@ def check_planner_params(planner: str, params: Mapping[str, Any] | None) -> None
     make_planner(planner, setup.getSpaceInformation(), params, checker=checker, seed=0)
 
 
+def _logs_result(solve: Callable[P, MotionResult]) -> Callable[P, MotionResult]:
+    """Log each query's outcome at INFO (``tamp -v`` shows it)."""
+
+    @functools.wraps(solve)
+    def logged(*args: P.args, **kwargs: P.kwargs) -> MotionResult:
+        result = solve(*args, **kwargs)
+        log.info(
+            "motion query with %s: %s in %.2f s, %.2f rad, %d collision checks%s",
+            result.planner, result.status.value, result.planning_time_s, result.length_rad,
+            result.collision_checks, f" ({result.message})" if result.message else "",
+        )  # fmt: skip
+        return result
+
+    return logged
+
+
+@_logs_result
 def plan_motion(
     checker: Any,
     start: FloatArray,

@@ -12,6 +12,7 @@ simulated world.
 from __future__ import annotations
 
 import contextlib
+import logging
 import time
 from dataclasses import asdict
 from typing import Any, NoReturn
@@ -43,6 +44,8 @@ from tamp_cli.task.solve import TaskPlan, solve_task
 from tamp_cli.world.checkers import make_checker
 from tamp_cli.world.world import World
 
+log = logging.getLogger(__name__)
+
 
 def run_scenario(
     scenario: Scenario,
@@ -58,6 +61,11 @@ def run_scenario(
     parameter) raises. ``on_event`` receives each :data:`~tamp_cli.run.events.RunEvent` as it happens.
     """
     emit: EventHandler = on_event or (lambda _event: None)
+    log.info(
+        "run %s: planner %s (%g s per query, seed %d, params %s, checker %s), up to %d replans",
+        scenario.name, options.planner, options.time_limit_s, options.seed, dict(options.params) or "none",
+        options.checker, options.max_replans,
+    )  # fmt: skip
     if options.out_dir is not None:
         ensure_dir(options.out_dir)  # an unwritable output folder fails before any planning
     report = RunReport(scenario.name, scenario_file, options.seed, _options_dict(options))
@@ -75,6 +83,9 @@ def run_scenario(
         raise
     finally:
         report.allowed_collisions = allowed_collisions(executed, planning.acm.model_pairs)
+        if options.out_dir is not None:
+            gif = " (rendering execution.gif)" if options.record else ""
+            log.info("writing the outputs to %s%s", options.out_dir, gif)
         try:
             write_outputs(
                 scenario, options, report, executed, execution,
@@ -157,6 +168,7 @@ class _Runner:
         self.report.audit["summary"] = result.summary()
 
     def _task_plan(self, facts: TaskFacts, attempt: int, reason: str) -> TaskPlan:
+        log.info("task planning with Fast Downward (attempt %d: %s)", attempt + 1, reason)
         try:
             plan = solve_task(self.scenario, facts)
         except NoPlanError as exc:
@@ -166,11 +178,14 @@ class _Runner:
             self.report.failure = {"step": "", "action": "task", "cause": "no_plan", "cls": "task:no_plan"}
             self._stop(exc.message)
         self.report.times_s["task"] += plan.time_s
+        log.info("task plan: %d steps in %.2f s", len(plan), plan.time_s)
         self.report.attempts.append(AttemptReport(attempt, reason, plan.as_strings(), plan.time_s))
         self._emit(PlanEvent(attempt, reason, plan))
         return plan
 
     def _finish(self) -> None:
+        goals = self.scenario.goals
+        log.info("returning home and verifying %d goals", len(goals.in_bin) + (goals.clean is not None))
         t0 = time.perf_counter()
         home = self.actions.home(len(self.report.actions))
         self.report.times_s["motion"] += time.perf_counter() - t0

@@ -9,6 +9,7 @@ difference that remains is a divergence.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, replace
 from typing import Any, NoReturn
@@ -28,6 +29,8 @@ from tamp_cli.task.actions import ActionName, MotionKind, spec_of
 from tamp_cli.task.domain import TaskFacts
 from tamp_cli.task.solve import TaskAction, TaskPlan
 from tamp_cli.world.acm import gripper_touch
+
+log = logging.getLogger(__name__)
 
 #: After a step whose outcome differs from the plan, wait at most this long for objects to rest [steps].
 SETTLE_WAIT_STEPS = 720
@@ -87,12 +90,14 @@ class StepRunner:
     def _step(self, plan: TaskPlan, index: int, step: TaskAction, facts: TaskFacts, attempt: int) -> TaskFacts | Replan:
         t0 = time.perf_counter()
         n_records = len(self.ctx.records)
+        log.info("step %d/%d %s: planning its motion", index + 1, len(plan), step)
         motion = self._motion(index, step, _next_motion_step(plan, index))
         self.report.times_s["motion"] += time.perf_counter() - t0
         entry = self._entry(attempt, index, step, n_records)
         if not motion.ok:
             assert motion.failure is not None
             return self._motion_failed(entry, step, facts, motion.failure)
+        log.info("step %d/%d %s: executing %d segments under physics", index + 1, len(plan), step, len(motion.segments))
         outcomes = self.execute(motion)
         entry.segments = [_outcome_dict(o, self.checks.get(id(o))) for o in outcomes]
         entry.unplanned_contacts = sum(len(o.contacts) for o in outcomes)

@@ -7,6 +7,7 @@ Every error is a :class:`~tamp_cli.errors.ScenarioError` whose message starts wi
 from __future__ import annotations
 
 import functools
+import logging
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,8 @@ from tamp_cli.scenario.document import read_document
 from tamp_cli.scenario.model import Scenario, ValidationContext
 from tamp_cli.scenario.startcheck import check_start
 
+log = logging.getLogger(__name__)
+
 
 def load_scenario(path: Path | str) -> Scenario:
     """Read, validate and check the scenario at ``path``.
@@ -31,6 +34,7 @@ def load_scenario(path: Path | str) -> Scenario:
             impossible geometry.
     """
     path = Path(path)
+    log.info("reading and checking the scenario %s", path)
     document = read_document(path)
     label, root = document.label, document.root
     if not isinstance(document.data, dict):
@@ -42,6 +46,10 @@ def load_scenario(path: Path | str) -> Scenario:
     locate = functools.partial(_locate, label, root)
     check_scenario(scenario, locate)
     check_start(scenario, locate)
+    log.info(
+        "scenario %r: %d objects, %d bins, %d goals", scenario.name, len(scenario.objects), len(scenario.bins),
+        len(scenario.goals.in_bin) + (scenario.goals.clean is not None),
+    )  # fmt: skip
     return scenario
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import tempfile
 import time
 from dataclasses import dataclass
@@ -16,6 +17,8 @@ from tamp_cli.task.fast_downward import Outcome, run_fast_downward
 
 if TYPE_CHECKING:
     from unified_planning.io.pddl_writer import PDDLWriter
+
+log = logging.getLogger(__name__)
 
 #: The task planner's name in plans and reports: the Fast Downward build of ``up-fast-downward``.
 PLANNER_NAME = "Fast Downward"
@@ -56,6 +59,7 @@ def solve_task(scenario: Scenario, facts: TaskFacts | None = None) -> TaskPlan:
     Raises:
         NoPlanError: Fast Downward proves or reports that no plan exists.
     """
+    log.info("encoding the task of %r and running Fast Downward", scenario.name)
     return solve_model(build_problem(scenario, facts))
 
 

@@ -171,10 +171,13 @@ def test_a_stacking_deadlock_is_refused_at_load(runner: CliRunner) -> None:
     assert_one_line_error(result, 2, "objects -> 1 (tray2): no order can pick these objects (tray2 -> mug -> tray2")
 
 
-def test_tamp_debug_shows_the_exception(runner: CliRunner, tmp_path: Path) -> None:
+def test_tamp_debug_shows_the_traceback_and_keeps_the_exit_code(runner: CliRunner, tmp_path: Path) -> None:
     result = runner.invoke(app, ["validate", str(tmp_path / "nope.yaml")], env={"TAMP_DEBUG": "1"})
-    assert result.exit_code != 0
-    assert isinstance(result.exception, ScenarioError)
+    assert result.exit_code == 2
+    lines = result.stderr.splitlines()
+    assert lines[0] == "Traceback (most recent call last):"
+    assert f"{ScenarioError.__module__}.{ScenarioError.__name__}: " in result.stderr
+    assert lines[-1].startswith("error: ") and "no such file" in lines[-1]
 
 
 @pytest.mark.parametrize("folder_is_file", [True])

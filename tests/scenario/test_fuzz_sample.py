@@ -63,6 +63,5 @@ def test_a_generated_command_line_fails_in_one_line(tmp_path: Path, index: int) 
     finally:
         os.chdir(cwd)
     assert result.exit_code != 70, (args, result.stderr)
-    if result.exit_code not in (0, 2) or not result.stderr.startswith("Usage:"):
-        lines = result.stderr.splitlines()
-        assert result.exit_code == 0 or (len(lines) == 1 and lines[0].startswith("error: ")), (args, result.stderr)
+    lines = result.stderr.splitlines()
+    assert result.exit_code == 0 or (len(lines) == 1 and lines[0].startswith("error: ")), (args, result.stderr)
