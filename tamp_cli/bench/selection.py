@@ -86,6 +86,13 @@ def resolve_planners(
             raise UnknownNameError(f"unknown planner {name!r}; valid: all, {', '.join(known)}")
     ordered = [REFERENCE_PLANNER] + [n for n in dict.fromkeys(requested) if n != REFERENCE_PLANNER]
     by_planner = parse_params(params, known)
+    for planner, settings in by_planner.items():
+        if planner not in ordered:
+            given = ", ".join(f"{planner}:{k}={v}" for k, v in settings.items())
+            raise InputError(
+                f"--param {given}: planner {planner} is not selected, so the setting would be ignored; "
+                f"selected: {', '.join(ordered)} (add -p {planner})"
+            )
     specs: list[PlannerSpec] = []
     for name in ordered:
         tamp = infos[name].kind == "tamp"

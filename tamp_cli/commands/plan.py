@@ -94,6 +94,7 @@ def plan_command(
             )
         from tamp_cli.motion.ompl_query import check_planner_params
 
+        _check_params_apply(options.planner, parse_params(param))
         check_planner_params(options.planner, options.params)  # a bad --param fails now, not mid-run
         view = _TerminalView(enabled=not as_json, spinner=spinner)
         report = run_scenario(loaded, options, scenario_file=str(scenario_file), on_event=view.on_event)
@@ -104,6 +105,23 @@ def plan_command(
             view.summary(report)
         if not report.succeeded:
             raise abort(report.message, EXIT_NO_PLAN)
+
+
+def _check_params_apply(planner: str, given: dict[str, str]) -> None:
+    """A ``--param`` the chosen planner does not have is bad input naming the planners that have it."""
+    from planners import list_planners
+
+    infos = list_planners()
+    own = {p.name for i in infos if i.name == planner for p in i.params}
+    for name, value in given.items():
+        if name in own:
+            continue
+        owners = [i.name for i in infos if any(p.name == name for p in i.params)]
+        applies = f"it is a setting of {', '.join(owners)}" if owners else "no planner has it"
+        raise InputError(
+            f"--param {name}={value}: planner {planner} has no setting {name!r} ({applies}); "
+            f"{planner}'s settings: {', '.join(sorted(own)) or 'none'}"
+        )
 
 
 class _TerminalView:
