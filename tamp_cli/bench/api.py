@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp_cli.bench.anytime import anytime_summary
-from tamp_cli.bench.execute import StopFlag, execute, stop_on_sigint
+from tamp_cli.bench.execute import Execution, StopFlag, execute, ignore_sigint, stop_on_sigint
 from tamp_cli.bench.outputs import Written, check_writable, write_outputs
 from tamp_cli.bench.pairs import PAIR_MODES
 from tamp_cli.bench.records import RunRecord
@@ -123,7 +123,9 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
     """Run the benchmark described by ``config`` and write its outputs into ``config.out``.
 
     Ctrl-C (SIGINT, main thread) stops it early: finished runs are kept and written, and the result says
-    ``interrupted``.
+    ``interrupted``. A second Ctrl-C (GNU ``timeout -s INT`` sends two: to tamp and to its process group)
+    stops the run in progress at once; the finished runs are still written, with further interrupts
+    ignored until they are.
 
     Raises:
         InputError: bad input (exit code 2); OutputError: the output folder cannot be written (exit code 3).
@@ -138,17 +140,63 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
         hooks.on_start(total, len(experiments))
     options = RunOptions(config.seed, config.budget, config.check_simplified, simplify, checker=config.checker)
     flag = StopFlag()
+    finished = _Finished(hooks)
     with stop_on_sigint(flag):
-        execution = execute(
-            experiments,
-            planners,
-            options,
-            workers=config.workers,
-            scheduler=config.scheduler,
-            stop=flag,
-            on_record=hooks.on_record,
-            on_experiment=hooks.on_experiment,
-        )
+        try:
+            execution = execute(
+                experiments,
+                planners,
+                options,
+                workers=config.workers,
+                scheduler=config.scheduler,
+                stop=flag,
+                on_record=finished.on_record,
+                on_experiment=finished.on_experiment,
+            )
+        except KeyboardInterrupt:  # the second Ctrl-C: keep what finished
+            execution = finished.execution()
+    with ignore_sigint():
+        return _collect(config, simplify, out, planners, experiments, total, execution)
+
+
+class _Finished:
+    """The runs and experiments finished so far, as the hooks report them (passed on to ``hooks``)."""
+
+    def __init__(self, hooks: BenchHooks) -> None:
+        self.hooks = hooks
+        self.records: list[RunRecord] = []
+        self.outcomes: dict[str, ExperimentOutcome] = {}
+
+    def on_record(self, record: RunRecord) -> None:
+        self.records.append(record)
+        if self.hooks.on_record is not None:
+            self.hooks.on_record(record)
+
+    def on_experiment(self, outcome: ExperimentOutcome) -> None:
+        self.outcomes[outcome.key] = outcome
+        if self.hooks.on_experiment is not None:
+            self.hooks.on_experiment(outcome)
+
+    def execution(self) -> Execution:
+        """An interrupted execution: the finished experiments, and the finished runs of the others."""
+        outcomes = dict(self.outcomes)
+        for record in self.records:
+            if record.experiment not in self.outcomes:
+                outcomes.setdefault(record.experiment, ExperimentOutcome(record.experiment, [], None))
+                outcomes[record.experiment].records.append(record)
+        return Execution(outcomes, interrupted=True)
+
+
+def _collect(
+    config: BenchConfig,
+    simplify: str,
+    out: Path,
+    planners: list[PlannerSpec],
+    experiments: list[Experiment],
+    total: int,
+    execution: Execution,
+) -> BenchResult:
+    """Order the records, summarize them and write the outputs."""
     labels = [p.label for p in planners]
     rank = {label: i for i, label in enumerate(labels)}
     order = {e.key: i for i, e in enumerate(experiments)}

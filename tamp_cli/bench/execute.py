@@ -65,6 +65,19 @@ def stop_on_sigint(flag: StopFlag) -> Iterator[StopFlag]:
         signal.signal(signal.SIGINT, previous)
 
 
+@contextlib.contextmanager
+def ignore_sigint() -> Iterator[None]:
+    """Within the block (main thread only), SIGINT is ignored: the outputs of what finished get written."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 @dataclass
 class Execution:
     """The outcome of every experiment that ran (fully or partly), by key; ``interrupted`` if stopped."""

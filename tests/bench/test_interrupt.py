@@ -1,0 +1,42 @@
+"""Two Ctrl-Cs (as GNU ``timeout -s INT`` sends them: to tamp and to its group) still write the finished rows."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import REPO
+
+
+@pytest.mark.parametrize("workers", ["1"])
+def test_a_second_ctrl_c_still_writes_the_finished_runs(tmp_path: Path, workers: str) -> None:
+    out = tmp_path / "bench"
+    cmd = [sys.executable, "-m", "tamp_cli", "bench", "--trials", "40", "--distances", "3.13,3.2", "-p", "birrt"]
+    cmd += ["--time-limit", "1", "--workers", workers, "--out", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(REPO), "TAMP_PROGRESS_INTERVAL": "0.2"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert proc.stderr is not None
+    deadline = time.monotonic() + 240
+    for line in proc.stderr:  # wait until some runs have finished
+        done = line.split(" runs ")[0].removeprefix("bench: ").split("/")[0]
+        if done.isdigit() and int(done) >= 3 or time.monotonic() > deadline:
+            break
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted: " in err and f"outputs written to {out}" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True
+    with (out / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert 3 <= len(rows) < 160, len(rows)
