@@ -72,7 +72,9 @@ def bench_command(
     ] = None,
     trials: Annotated[
         int | None,
-        typer.Option("--trials", min=1, help="Pairs per distance (table, default 100) or runs per problem (mbm, default 1)."),
+        typer.Option(
+            "--trials", min=1, help="Pairs per distance (table, default 100) or runs per problem (mbm, default 1)."
+        ),
     ] = None,
     problems: Annotated[int | None, typer.Option("--problems", help="mbm: the first N problems of each set.")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Benchmark seed: the same seed gives the same pairs.")] = 0,

@@ -27,7 +27,7 @@ def test_a_second_ctrl_c_still_writes_the_finished_runs(tmp_path: Path, workers:
     deadline = time.monotonic() + 240
     for line in proc.stderr:  # wait until some runs have finished
         done = line.split(" runs ")[0].removeprefix("bench: ").split("/")[0]
-        if done.isdigit() and int(done) >= 3 or time.monotonic() > deadline:
+        if (done.isdigit() and int(done) >= 3) or time.monotonic() > deadline:
             break
     proc.send_signal(signal.SIGINT)
     time.sleep(0.05)
