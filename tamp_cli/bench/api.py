@@ -22,6 +22,7 @@ from tamp_cli.bench.spec import PAPER_SETTINGS, BenchConfig, Experiment, Planner
 from tamp_cli.bench.suites import mbm_experiments, table_experiments
 from tamp_cli.bench.summary import summarize
 from tamp_cli.errors import InputError
+from tamp_cli.outdir import BENCH_OUTPUTS, claim_output_dir
 from tamp_cli.scenario.limits import MAX_TIME_LIMIT_S
 
 __all__ = ["BenchHooks", "BenchResult", "default_out_dir", "plan_bench", "run_bench"]
@@ -133,8 +134,11 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
     simplify = config.simplify
     _validate(config, simplify)
     hooks = hooks or BenchHooks()
+    if not config.replace_outputs:
+        claim_output_dir(config.out, BENCH_OUTPUTS, force=False)  # refused before the pairs are drawn
     out = check_writable(config.out)
     planners, experiments = plan_bench(config)
+    claim_output_dir(out, BENCH_OUTPUTS, force=True)  # --force: the input is valid, clear the earlier run
     total = sum(len(e.queries) for e in experiments) * len(planners)
     if hooks.on_start is not None:
         hooks.on_start(total, len(experiments))

@@ -179,6 +179,8 @@ class BenchConfig:
             default scene and nothing in a ``scenario``; None = nothing.
         paper_settings: give tamp's planners :data:`PAPER_SETTINGS` (the source project's step and joining
             rule) unless ``params`` sets them.
+        replace_outputs: ``out`` may hold an earlier benchmark's outputs: they are removed first (``--force``);
+            otherwise such a folder is refused.
     """
 
     suite: Suite = "table"
@@ -202,6 +204,7 @@ class BenchConfig:
     endpoints: str = "over-table"
     held: str | None = AUTO_HELD
     paper_settings: bool = False
+    replace_outputs: bool = False
 
 
 def run_seed(seed: int, planner: str, problem: str, trial: int) -> int:

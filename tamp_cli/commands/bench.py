@@ -98,6 +98,9 @@ def bench_command(
         bool, typer.Option("--check-simplified", help="Also re-check simplified paths independently.")
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print summary.json instead of tables.")] = False,
+    force: Annotated[
+        bool, typer.Option("--force", "-f", help="--out may hold an earlier benchmark: remove its outputs first.")
+    ] = False,
     checker: Annotated[
         str, typer.Option("--checker", help="Collision checker of the planners: bound or pybullet.")
     ] = DEFAULT_CHECKER,
@@ -151,13 +154,17 @@ def bench_command(
 
         if suite not in _SUITE_TRIALS:
             raise InputError(f"--suite {suite!r}: valid: mbm, scenes, table")
+        out = out or default_out_dir(suite)
         if suite == "scenes":
             from tamp_cli.commands.bench_scenes import run_scenes_suite
+            from tamp_cli.outdir import BENCH_OUTPUTS, claim_output_dir
+
+            claim_output_dir(out, BENCH_OUTPUTS, force=force)
 
             run_scenes_suite(
                 path=path, generate=generate, objects=objects, seed=seed, planner=planner,
                 time_limit=time_limit if time_limit != 5.0 else None, max_replans=max_replans,
-                workers=workers, scheduler=scheduler, out=out or default_out_dir(suite), as_json=as_json,
+                workers=workers, scheduler=scheduler, out=out, as_json=as_json,
                 paper_runs=paper_runs,
             )  # fmt: skip
             return
@@ -185,13 +192,14 @@ def bench_command(
             budget=Budget(time_limit, iterations),
             workers=workers,
             scheduler=scheduler,
-            out=out or default_out_dir(suite),
+            out=out,
             check_simplified=check_simplified,
             simplify=simplify,
             checker=check_checker_name(checker),
             pairs=pairs,
             endpoints=endpoints,
             paper_settings=paper_settings,
+            replace_outputs=force,
             **config_kwargs,
         )
         result = _run_with_progress(run_bench, config)

@@ -55,6 +55,9 @@ def plan_command(
     ] = 5,
     task_only: Annotated[bool, typer.Option("--task-only", help="Stop after the task plan (no motion).")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON instead of text.")] = False,
+    force: Annotated[
+        bool, typer.Option("--force", "-f", help="--out may hold an earlier run: remove its outputs first.")
+    ] = False,
     checker: Annotated[
         str | None,
         typer.Option("--checker", help="Collision checker of the planners: bound or pybullet (default bound)."),
@@ -96,6 +99,10 @@ def plan_command(
 
         _check_params_apply(options.planner, parse_params(param))
         check_planner_params(options.planner, options.params)  # a bad --param fails now, not mid-run
+        if options.out_dir is not None:
+            from tamp_cli.outdir import PLAN_OUTPUTS, claim_output_dir
+
+            claim_output_dir(options.out_dir, PLAN_OUTPUTS, force=force)
         view = _TerminalView(enabled=not as_json, spinner=spinner)
         report = run_scenario(loaded, options, scenario_file=str(scenario_file), on_event=view.on_event)
         spinner.pause()
