@@ -88,9 +88,9 @@ def resolve_planners(
     by_planner = parse_params(params, known)
     for planner, settings in by_planner.items():
         if planner not in ordered:
-            given = ", ".join(f"{planner}:{k}={v}" for k, v in settings.items())
+            shown = ", ".join(f"{planner}:{k}={v}" for k, v in settings.items())
             raise InputError(
-                f"--param {given}: planner {planner} is not selected, so the setting would be ignored; "
+                f"--param {shown}: planner {planner} is not selected, so the setting would be ignored; "
                 f"selected: {', '.join(ordered)} (add -p {planner})"
             )
     specs: list[PlannerSpec] = []
