@@ -72,7 +72,12 @@ def write_bytes(path: Path, data: bytes) -> Path:
 
 def write_json(path: Path, payload: Any) -> Path:
     """Atomically write ``payload`` as indented JSON (keys in insertion order)."""
-    return write_text(path, json.dumps(payload, indent=2, default=_json_default) + "\n")
+    return write_text(path, to_json(payload))
+
+
+def to_json(payload: Any) -> str:
+    """``payload`` as indented JSON with a final newline: the one encoding of every JSON file and of ``--json``."""
+    return json.dumps(payload, indent=2, default=_json_default) + "\n"
 
 
 def _json_default(value: Any) -> Any:

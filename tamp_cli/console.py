@@ -7,7 +7,6 @@ values or raises.
 from __future__ import annotations
 
 import contextlib
-import json
 import logging
 import os
 import sys
@@ -71,13 +70,9 @@ def debug_enabled() -> bool:
 
 def print_json(payload: Any) -> None:
     """Write ``payload`` as JSON to stdout."""
-    sys.stdout.write(json.dumps(payload, indent=2, default=_default) + "\n")
+    from tamp_cli.atomic import to_json
 
-
-def _default(value: Any) -> Any:
-    if hasattr(value, "tolist"):
-        return value.tolist()
-    return str(value)
+    sys.stdout.write(to_json(payload))
 
 
 def abort(message: str, code: int) -> typer.Exit:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import datetime
 import math
+import os
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,11 +21,12 @@ from tamp_cli.bench.runner import SIMPLIFY_MODES, ExperimentOutcome, RunOptions
 from tamp_cli.bench.scenes import ENDPOINT_MODES
 from tamp_cli.bench.selection import resolve_planners
 from tamp_cli.bench.spec import PAPER_SETTINGS, BenchConfig, Experiment, PlannerSpec
-from tamp_cli.bench.suites import mbm_experiments, table_experiments
+from tamp_cli.bench.suites import default_scenario, mbm_experiments, table_experiments
 from tamp_cli.bench.summary import summarize
 from tamp_cli.errors import InputError
 from tamp_cli.outdir import BENCH_OUTPUTS, claim_output_dir
 from tamp_cli.scenario.limits import MAX_TIME_LIMIT_S
+from tamp_cli.shipped import MBM_ENV, resolve_scenario
 
 __all__ = ["BenchHooks", "BenchResult", "default_out_dir", "plan_bench", "run_bench"]
 
@@ -131,6 +134,7 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
     Raises:
         InputError: bad input (exit code 2); OutputError: the output folder cannot be written (exit code 3).
     """
+    started = (time.perf_counter(), datetime.datetime.now(datetime.timezone.utc))
     simplify = config.simplify
     _validate(config, simplify)
     hooks = hooks or BenchHooks()
@@ -160,7 +164,7 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
         except KeyboardInterrupt:  # the second Ctrl-C: keep what finished
             execution = finished.execution()
     with ignore_sigint():
-        return _collect(config, simplify, out, planners, experiments, total, execution)
+        return _collect(config, simplify, out, planners, experiments, total, execution, started)
 
 
 class _Finished:
@@ -199,6 +203,7 @@ def _collect(
     experiments: list[Experiment],
     total: int,
     execution: Execution,
+    started: tuple[float, datetime.datetime],
 ) -> BenchResult:
     """Order the records, summarize them and write the outputs."""
     labels = [p.label for p in planners]
@@ -216,6 +221,7 @@ def _collect(
     series = [s for e in experiments if (o := execution.outcomes.get(e.key)) is not None for s in o.cost_series]
     meta = _meta(config, simplify, total, execution.interrupted, planners)
     meta["scene"] = _scene(experiments)
+    meta.update(_provenance(config, started))
     summary = summarize(records, labels, meta)
     if any(s.points for s in series):
         summary["anytime"] = anytime_summary(series, labels)
@@ -243,6 +249,24 @@ def _meta(
         "raw_length": "before any smoothing (PSBi-RRT: before its θ-cut)",
         "pairs": config.pairs if config.suite == "table" else None,
         "paper_settings": config.paper_settings,
+    }
+
+
+def _provenance(config: BenchConfig, started: tuple[float, datetime.datetime]) -> dict[str, Any]:
+    """What report.json records too: the versions, the command line, the input paths and the wall time."""
+    from tamp_cli.run.report import command_line, versions
+
+    if config.suite == "table":
+        inputs = {"scenario": str(resolve_scenario(config.scenario) if config.scenario else default_scenario())}
+    else:
+        given = config.mbm_path or os.environ.get(MBM_ENV)
+        inputs = {"mbm": str(given) if given else "the shipped MotionBenchMaker sample (tamp_cli/data)"}
+    return {
+        "versions": versions(),
+        "command": command_line(),
+        "inputs": inputs,
+        "started_utc": started[1].isoformat(timespec="seconds"),
+        "wall_time_s": round(time.perf_counter() - started[0], 2),
     }
 
 

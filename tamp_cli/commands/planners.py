@@ -25,20 +25,31 @@ def planners_command(
             out.print(f"{info['name']:<{width}}  {info['kind']:<4}  {info['description']}")
             if settings:
                 for p in info["params"]:
-                    within = f", within {p['range']}" if p["range"] != "None" else ""
+                    within = f", within {p['range']}" if p["range"] is not None else ""
                     out.print(f"    --param {p['name']}=<{p['type']}>  default {p['default']}{within}: {p['doc']}")
 
 
 def _list() -> list[dict[str, Any]]:
+    """Every planner with its settings; OMPL built-ins' defaults read from OMPL on the Panda's joint box."""
     from planners import list_planners
+    from planners.ompl_defaults import ompl_defaults
+    from tamp_cli.world.robot import arm_bounds
 
+    lower, upper = arm_bounds()
+    builtin = ompl_defaults([float(v) for v in lower], [float(v) for v in upper])
     return [
         {
             "name": p.name,
             "kind": p.kind,
             "description": p.description,
             "params": [
-                {"name": q.name, "type": q.type, "default": q.default, "range": str(q.range), "doc": q.doc}
+                {
+                    "name": q.name,
+                    "type": q.type,
+                    "default": builtin.get(p.name, {}).get(q.name, q.default) if p.kind == "ompl" else q.default,
+                    "range": None if q.range is None else str(q.range),
+                    "doc": q.doc,
+                }
                 for q in p.params
             ],
         }

@@ -8,6 +8,7 @@ import typer
 
 from tamp_cli.commands.args import ScenarioArg
 from tamp_cli.console import cli_errors, print_json, stdout
+from tamp_cli.errors import TampError
 
 JsonOption = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")]
 
@@ -22,7 +23,12 @@ def validate_command(
         from tamp_cli.scenario.summary import summarize
         from tamp_cli.shipped import resolve_scenario
 
-        summary = summarize(load_scenario(resolve_scenario(scenario)))
+        try:
+            summary = summarize(load_scenario(resolve_scenario(scenario)))
+        except TampError as exc:
+            if as_json:  # scripts get an answer on stdout too; the error line still goes to stderr
+                print_json({"file": str(scenario), "valid": False, "error": exc.message, "exit_code": exc.exit_code})
+            raise
         if as_json:
             print_json({"file": str(scenario), "valid": True, **summary})
             return

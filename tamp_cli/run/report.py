@@ -19,6 +19,14 @@ from tamp_cli.world.acm import Allowance, grasp
 REPORT_SCHEMA = 1
 
 
+def command_line() -> str:
+    """The command line of this process, as the user typed it (``tamp plan ...``)."""
+    if not sys.argv:
+        return ""
+    program = Path(sys.argv[0]).name
+    return " ".join(["tamp" if program == "__main__.py" else program, *sys.argv[1:]])  # python -m tamp_cli
+
+
 def versions() -> dict[str, str]:
     """Versions of Python, tamp and the libraries that decide the results."""
     out = {"python": platform.python_version(), "tamp": __version__}
@@ -103,7 +111,7 @@ class RunReport:
         """The report as plain JSON values (enums by their values)."""
         data = _plain(asdict(self))
         data = {"report_schema": REPORT_SCHEMA, **data, "replans": self.replans}
-        data["command"] = " ".join(Path(sys.argv[0]).name.split() + sys.argv[1:]) if sys.argv else ""
+        data["command"] = command_line()
         return data
 
 
