@@ -126,8 +126,8 @@ def _check_params_apply(planner: str, given: dict[str, str]) -> None:
         owners = [i.name for i in infos if any(p.name == name for p in i.params)]
         applies = f"it is a setting of {', '.join(owners)}" if owners else "no planner has it"
         raise InputError(
-            f"--param {name}={value}: planner {planner} has no setting {name!r} ({applies}); "
-            f"{planner}'s settings: {', '.join(sorted(own)) or 'none'}"
+            f"--param {name}={value}: unknown parameter {name!r} for planner {planner} ({applies}); "
+            f"valid: {', '.join(sorted(own)) or 'none'}"
         )
 
 

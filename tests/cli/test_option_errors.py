@@ -33,10 +33,10 @@ def test_a_bench_param_for_a_planner_not_selected_is_an_error(runner: CliRunner,
 def test_a_plan_param_the_planner_lacks_names_the_planners_that_have_it(runner: CliRunner) -> None:
     result = runner.invoke(app, ["plan", str(PAPER_SCENARIO), "--param", "goal_bias=0.1"])
     line = _one_line(result, 2)
-    assert "--param goal_bias=0.1: planner psbirrt has no setting 'goal_bias'" in line
-    assert "it is a setting of rrtstar" in line and "psbirrt's settings: alternate" in line
+    assert "--param goal_bias=0.1: unknown parameter 'goal_bias' for planner psbirrt" in line
+    assert "(it is a setting of rrtstar, " in line and "valid: alternate, " in line
 
 
 def test_a_plan_param_no_planner_has_says_so(runner: CliRunner) -> None:
     line = _one_line(runner.invoke(app, ["plan", str(PAPER_SCENARIO), "-p", "birrt", "--param", "nope=1"]), 2)
-    assert "planner birrt has no setting 'nope' (no planner has it)" in line
+    assert "unknown parameter 'nope' for planner birrt (no planner has it); valid: " in line
