@@ -31,7 +31,8 @@ def usage_message(exc: cx.ClickException, where: str = "tamp") -> str:
     where = ctx.command_path if ctx is not None else where
     message = exc.format_message().rstrip(".")
     if isinstance(exc, cx.NoSuchOption) and ctx is not None:
-        options = sorted({o for p in ctx.command.params for o in p.opts if o.startswith("-")} | {"--help"})
+        flags = [o for p in ctx.command.params for o in [*p.opts, *getattr(p, "secondary_opts", [])]]
+        options = sorted({o for o in flags if o.startswith("-")} | {"--help"})
         message = f"no such option {exc.option_name!r}; {did_you_mean(exc.option_name, options)}"
     elif isinstance(exc, cx.UsageError) and ctx is not None and message.startswith("No such command"):
         commands = ctx.command.list_commands(ctx) if hasattr(ctx.command, "list_commands") else []

@@ -21,7 +21,7 @@ PAPER = str(PAPER_SCENARIO)
         (["plan", PAPER, "--seed", "x"], "tamp plan: Invalid value for '--seed'"),
         (["plan", PAPER, "--seed", "-1"], "tamp plan: Invalid value for '--seed'"),
         (["plan", PAPER, "--time-limit", "nan"], "tamp plan: Invalid value for '--time-limit'"),
-        (["plan", PAPER, "--seeed", "3"], "tamp plan: no such option '--seeed'; valid: --checker"),
+        (["plan", PAPER, "--seeed", "3"], "tamp plan: no such option '--seeed'; valid: --audit, --checker"),
         (["plan", PAPER, "--planner"], "tamp plan: Option '--planner' requires an argument"),
         (["plan"], "tamp plan: Missing argument 'scenario'"),
         (["validate", PAPER, "extra"], "tamp validate takes SCENARIO"),
