@@ -29,6 +29,7 @@ __all__ = [
     "normalized",
     "ompl_cost_series",
     "series_to_csv",
+    "solved_share",
     "write_anytime_plot",
 ]
 
@@ -110,6 +111,15 @@ def normalized(series: Sequence[CostSeries]) -> list[CostSeries]:
     ]
 
 
+def solved_share(series: Sequence[CostSeries], planner: str, times: Sequence[float]) -> list[float]:
+    """Per time in ``times`` [s]: the percentage of ``planner``'s runs with a solution by then. Every run
+    counts, including those that never solved (a series without points)."""
+    runs = [s for s in series if s.planner == planner]
+    if not runs:
+        return [math.nan for _ in times]
+    return [100.0 * sum(math.isfinite(cost_at(s, t)) for s in runs) / len(runs) for t in times]
+
+
 def anytime_summary(
     series: Sequence[CostSeries], planners: Sequence[str], times: Sequence[float] = CHECKPOINTS_S
 ) -> dict[str, Any]:
@@ -163,8 +173,9 @@ def series_to_csv(series: Sequence[CostSeries]) -> str:
 
 
 def write_anytime_plot(series: Sequence[CostSeries], planners: Sequence[str], time_limit_s: float, out: Path) -> Path:
-    """Two panels against time (log scale): the share of runs solved, and the median normalized best cost
-    of the runs solved by then, with its interquartile band."""
+    """Two panels against time (log scale): the share of runs solved (of all runs in ``series``, unsolved
+    ones included), and the median normalized best cost of the runs solved by then, with its interquartile
+    band."""
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -180,7 +191,7 @@ def write_anytime_plot(series: Sequence[CostSeries], planners: Sequence[str], ti
         runs = [s for s in norm if s.planner == planner]
         values = np.array([[cost_at(s, t) for t in grid] for s in runs])
         color = f"C{k % 10}"
-        ax_s.plot(grid, 100.0 * np.isfinite(values).mean(axis=0), color=color, label=planner)
+        ax_s.plot(grid, solved_share(runs, planner, list(grid)), color=color, label=planner)
         med, lo, hi = (np.full(len(grid), np.nan) for _ in range(3))
         for j in range(len(grid)):
             col = values[:, j][np.isfinite(values[:, j])]

@@ -94,13 +94,16 @@ def write_outputs(
             written.files.append(db)
         except RuntimeError as exc:
             written.warnings.append(f"{db}: not built: {exc}")
-    series = [s for s in cost_series or [] if s.points]
-    if series:
-        written.files.append(write_text(out / "progress.csv", series_to_csv(series)))
+    # Unsolved runs have no points: progress.csv has no row for them, but the plot must count them, or its
+    # "solved by time t" would be a share of the runs that were solved in the end.
+    series = list(cost_series or [])
+    solved = [s for s in series if s.points]
+    if solved:
+        written.files.append(write_text(out / "progress.csv", series_to_csv(solved)))
     try:
         written.files += write_plots(records, summary, planners, out)
-        if series:
-            limit = float(summary.get("time_limit_s") or max(t for s in series for t, _ in s.points))
+        if solved:
+            limit = float(summary.get("time_limit_s") or max(t for s in solved for t, _ in s.points))
             written.files.append(write_anytime_plot(series, planners, limit, out / "anytime.png"))
     except ImportError as exc:  # matplotlib is a core dependency; keep the data if it is broken
         written.warnings.append(f"plots not written: {exc}")
