@@ -26,6 +26,11 @@ class UnknownPlannerError(PlannerError, KeyError, ValueError):
     def __str__(self) -> str:  # KeyError would quote the message otherwise
         return self.message
 
+    def __reduce__(self) -> tuple[type, tuple[str, list[str]]]:
+        # Pickled by its own arguments: a worker process's error must reach the parent (the default would
+        # call __init__ with the message alone, and a multiprocessing pool would wait forever for the result).
+        return (type(self), (self.name, self.valid))
+
 
 class UnsupportedProblemError(PlannerError, ValueError):
     """The OMPL problem cannot be handled by a numpy planner (state space or goal type)."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, cast
 
 from planners.errors import PlannerSettingsError, UnknownPlannerError
+from planners.plugins import plugins
 from planners.settings import ParamInfo, ParamValue, PlannerSettings, Range, parse_bool
 
 if TYPE_CHECKING:
@@ -30,6 +31,7 @@ __all__ = [
     "make_planner",
     "planner_class",
     "planner_names",
+    "planner_settings",
     "set_ompl_seed",
 ]
 
@@ -38,7 +40,8 @@ _log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class PlannerInfo:
-    """A registered planner: ``kind`` is ``"tamp"`` (numpy planners) or ``"ompl"`` (C++ built-ins)."""
+    """A registered planner: ``kind`` is ``"tamp"`` (numpy planners), ``"ompl"`` (C++ built-ins) or
+    ``"plugin"`` (added by :func:`planners.plugins.register` or an entry point)."""
 
     name: str
     kind: str
@@ -194,24 +197,39 @@ REGISTRY: dict[str, str] = {
     **{name: f"{module}:{cls}" for name, (module, cls, _) in _TAMP.items()},
     **{name: f"ompl.geometric:{cls}" for name, (cls, _, _) in _OMPL.items()},
 }
-"""Registered name -> ``"module:Class"``."""
+"""Built-in name -> ``"module:Class"`` (plugins: :func:`planners.plugins.plugins`)."""
 
 
 def planner_names() -> list[str]:
-    """Every registered name, sorted."""
-    return sorted(REGISTRY)
+    """Every registered name (built-ins and plugins), sorted."""
+    return sorted({*REGISTRY, *plugins()})
 
 
 def _unknown(name: str) -> UnknownPlannerError:
-    return UnknownPlannerError(name, list(REGISTRY))
+    return UnknownPlannerError(name, planner_names())
 
 
-def planner_class(name: str) -> type:
-    """The class registered under ``name`` (imports its module)."""
+def planner_class(name: str) -> Any:
+    """The class registered under ``name`` (imports its module); a plugin's factory."""
     if name not in REGISTRY:
-        raise _unknown(name)
+        plugin = plugins().get(name)
+        if plugin is None:
+            raise _unknown(name)
+        return plugin.factory
     module, cls = REGISTRY[name].split(":")
-    return getattr(importlib.import_module(module), cls)  # type: ignore[no-any-return]
+    return getattr(importlib.import_module(module), cls)
+
+
+def planner_settings(name: str) -> type[PlannerSettings] | None:
+    """The settings class of a tamp or plugin planner; None for OMPL's built-ins (typed setters instead)."""
+    if name in _TAMP:
+        return _tamp_class(name).Settings
+    if name in _OMPL:
+        return None
+    plugin = plugins().get(name)
+    if plugin is None:
+        raise _unknown(name)
+    return plugin.settings
 
 
 def _tamp_class(name: str) -> type[NumpyPlanner]:
@@ -224,7 +242,8 @@ def _ompl_param_info(p: _Param) -> ParamInfo:
 
 
 def list_planners() -> list[PlannerInfo]:
-    """Every registered planner with its parameters (tamp planners first, each group sorted by name)."""
+    """Every registered planner with its parameters (tamp's, then OMPL's, then plugins; each group sorted by
+    name)."""
     out = []
     for name in sorted(_TAMP):
         settings_cls: type[PlannerSettings] = _tamp_class(name).Settings
@@ -234,6 +253,9 @@ def list_planners() -> list[PlannerInfo]:
         if name in LIMIT_OVERRUNS:
             desc = f"{desc}; {LIMIT_OVERRUNS[name]}"
         out.append(PlannerInfo(name, "ompl", desc, tuple(_ompl_param_info(p) for p in params)))
+    for name, plugin in sorted(plugins().items()):
+        desc = f"{plugin.description} ({plugin.source})" if plugin.description else f"({plugin.source})"
+        out.append(PlannerInfo(name, "plugin", desc, tuple(plugin.settings.describe())))
     return out
 
 
@@ -280,7 +302,7 @@ def make_planner(
         si: the OMPL ``SpaceInformation``.
         params: ``name -> value`` (strings such as ``"0.3"``/``"true"`` or numbers); unknown names are
             rejected with the list of valid ones.
-        checker: a :class:`~planners.checker.MotionChecker` for tamp planners; ignored by OMPL built-ins,
+        checker: a :class:`~planners.checker.MotionChecker` for tamp and plugin planners; ignored by OMPL built-ins,
             which use ``si``'s validity checker.
         seed: random seed (tamp planners: their own generator; OMPL: the global RNG, see
             :func:`set_ompl_seed`).
@@ -295,7 +317,11 @@ def make_planner(
         settings = cls.Settings.from_params(params, **overrides)
         return cls(si, settings, checker)
     if name not in _OMPL:
-        raise _unknown(name)
+        plugin = plugins().get(name)
+        if plugin is None:
+            raise _unknown(name)
+        overrides = {} if seed is None else {"seed": seed}
+        return plugin.factory(si, plugin.settings.from_params(params, **overrides), checker)
     cls_name, _, declared = _OMPL[name]
     by_name = {p.name: p for p in declared}
     values = {}

@@ -5,6 +5,10 @@ Every path gives the same records for the same seed, because a run's seed depend
 ``Benchmark`` in one process. The first Ctrl-C stops the benchmark: in this process the current run
 finishes (at most the time limit) and the experiment ends without a log; worker processes are terminated;
 Dask futures are cancelled. Finished runs are kept in every case; a second Ctrl-C aborts at once.
+
+Worker processes are fresh interpreters: planners added with :func:`planners.plugins.register` in this
+process travel with each task (:func:`planners.plugins.registrations`) and are installed before it runs;
+entry-point planners load in each worker by themselves.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from dataclasses import dataclass, field
 from types import FrameType
 from typing import Any
 
+from planners.plugins import PlannerPlugin, install, registrations
 from tamp_cli.bench.records import RunRecord
 from tamp_cli.bench.runner import ExperimentOutcome, RunOptions, run_experiment
 from tamp_cli.bench.spec import Experiment, PlannerSpec
@@ -130,6 +135,12 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _worker_init(plugins: tuple[PlannerPlugin, ...]) -> None:
+    """Initializer of a spawned worker: ignore Ctrl-C (the parent handles it) and install the plugins."""
+    _ignore_sigint()
+    install(plugins)
+
+
 def _pool_task(exp: Experiment, planners: list[PlannerSpec], options: RunOptions, records: Any) -> ExperimentOutcome:
     return run_experiment(exp, planners, options, on_run=lambda r: records.put((exp.key, r)))
 
@@ -153,7 +164,7 @@ def _in_pool(
     manager.start(_ignore_sigint)  # a terminal's Ctrl-C reaches the whole process group
     try:
         records = manager.Queue()
-        pool = ctx.Pool(min(workers, len(experiments)) or 1, initializer=_ignore_sigint)
+        pool = ctx.Pool(min(workers, len(experiments)) or 1, initializer=_worker_init, initargs=(registrations(),))
         try:
             pending = {exp.key: pool.apply_async(_pool_task, (exp, planners, options, records)) for exp in experiments}
 
@@ -195,7 +206,10 @@ def _in_pool(
 
 
 # ---------------------------------------------------------------------------------- Dask
-def _dask_task(exp: Experiment, planners: list[PlannerSpec], options: RunOptions) -> ExperimentOutcome:
+def _dask_task(
+    exp: Experiment, planners: list[PlannerSpec], options: RunOptions, plugins: tuple[PlannerPlugin, ...] = ()
+) -> ExperimentOutcome:
+    install(plugins)
     return run_experiment(exp, planners, options)
 
 
@@ -225,8 +239,11 @@ def _on_dask(
     client = _client(address)
     tag = uuid.uuid4().hex[:8]
     try:
+        plugins = registrations()
         futures = {
-            client.submit(_dask_task, exp, planners, options, key=f"tamp-bench-{tag}-{exp.key}", pure=False): exp.key
+            client.submit(
+                _dask_task, exp, planners, options, plugins, key=f"tamp-bench-{tag}-{exp.key}", pure=False
+            ): exp.key
             for exp in experiments
         }
         pending = list(futures)

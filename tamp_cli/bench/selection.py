@@ -4,7 +4,6 @@ always-present OMPL RRTConnect reference, and ``--param planner:name=value`` set
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
 
 from tamp_cli.bench.spec import REFERENCE_PLANNER, PlannerSpec
 from tamp_cli.errors import InputError, UnknownNameError
@@ -37,12 +36,11 @@ def parse_params(items: tuple[str, ...] | list[str], known: list[str]) -> dict[s
 
 
 def ablation_flags(registry_name: str) -> list[str]:
-    """Boolean settings of a tamp planner documented as mechanisms (``"mechanism: ..."``) and on by default,
-    in declaration order; [] for OMPL planners and planners without mechanisms."""
-    from planners import planner_class
+    """Boolean settings of a tamp or plugin planner documented as mechanisms (``"mechanism: ..."``) and on by
+    default, in declaration order; [] for OMPL planners and planners without mechanisms."""
+    from planners.registry import planner_settings
 
-    cls = planner_class(registry_name)
-    settings = getattr(cls, "Settings", None)
+    settings = planner_settings(registry_name)
     if settings is None or not dataclasses.is_dataclass(settings):
         return []
     return [
@@ -95,7 +93,7 @@ def resolve_planners(
             )
     specs: list[PlannerSpec] = []
     for name in ordered:
-        tamp = infos[name].kind == "tamp"
+        tamp = infos[name].kind != "ompl"  # built from PlannerSettings: tamp's planners and plugins
         given = {**dict(defaults), **by_planner.get(name, {})} if tamp else by_planner.get(name, {})
         base = PlannerSpec(name, name, tuple(sorted(given.items())), tamp)
         specs.append(base)
@@ -112,11 +110,11 @@ def resolve_planners(
 
 
 def _validate(spec: PlannerSpec) -> None:
-    """Build the settings of a tamp planner (or check OMPL parameter names) without OMPL objects."""
-    from planners import planner_class
+    """Build the settings of a tamp or plugin planner (or check OMPL parameter names) without OMPL objects."""
+    from planners.registry import planner_settings
 
-    if spec.tamp:
-        settings_cls: Any = getattr(planner_class(spec.registry_name), "Settings")  # noqa: B009
+    settings_cls = planner_settings(spec.registry_name)
+    if settings_cls is not None:
         settings_cls.from_params(dict(spec.params))
         return
     from planners import list_planners

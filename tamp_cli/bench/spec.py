@@ -26,6 +26,8 @@ __all__ = [
     "PAPER_MAX_ITERATIONS",
     "PAPER_SETTINGS",
     "REFERENCE_PLANNER",
+    "SUITE_MAX_ITERATIONS",
+    "SUITE_TRIALS",
     "BenchConfig",
     "Budget",
     "Experiment",
@@ -53,6 +55,10 @@ PAPER_SETTINGS: tuple[tuple[str, str], ...] = (("range", "0.1"), ("connection_th
 AUTO_HELD = "auto"
 #: The object the arm holds in the default table scene (the held-object phase of ``tamp plan``).
 DEFAULT_HELD = "tray1"
+#: Default ``trials`` of each suite: pairs per distance (table), runs per problem (mbm) or per scene (scenes).
+SUITE_TRIALS: dict[str, int] = {"table": 100, "mbm": 1, "scenes": 1}
+#: Default iteration budget of tamp planners in each suite (None: the time limit alone).
+SUITE_MAX_ITERATIONS: dict[str, int | None] = {"table": PAPER_MAX_ITERATIONS, "mbm": None, "scenes": None}
 #: OMPL's C++ RRTConnect: always benchmarked, the reference column of every ratio.
 REFERENCE_PLANNER = "ompl.RRTConnect"
 
@@ -66,7 +72,8 @@ class PlannerSpec:
             the OMPL planner name, so the Benchmark log calls it ``geometric_<label>``.
         registry_name: the name in :mod:`planners`' registry.
         params: planner parameters (``name -> value`` strings, as ``--param`` gives them).
-        tamp: True for tamp's numpy planners (they take an iteration budget and report statistics).
+        tamp: True for planners built from :class:`~planners.settings.PlannerSettings` (tamp's numpy planners
+            and plugins): they take an iteration budget and may report statistics (``last_stats``).
     """
 
     label: str

@@ -287,7 +287,7 @@ def _primitive_half(shape: tuple[object, ...]) -> FloatArray | None:
     """Half extents [m] of the box around a primitive shape in its own frame (margins are inside Bullet's
     primitives); None for meshes and other shapes."""
     kind = int(shape[_SHAPE_TYPE])  # type: ignore[call-overload]
-    dims = np.asarray(shape[_SHAPE_DIMENSIONS], dtype=float)
+    dims: FloatArray = np.asarray(shape[_SHAPE_DIMENSIONS], dtype=np.float64)
     if kind == pybullet.GEOM_BOX:
         return dims / 2
     if kind == pybullet.GEOM_SPHERE:

@@ -2,7 +2,8 @@
 
 Every path gives the same records for the same scenes, since each run is seeded by its scenario. The first
 Ctrl-C stops the benchmark and keeps every finished scene (worker processes are terminated, Dask futures
-cancelled); the second aborts at once (see :func:`tamp_cli.bench.execute.stop_on_sigint`).
+cancelled); the second aborts at once (see :func:`tamp_cli.bench.execute.stop_on_sigint`). Planners added
+with :func:`planners.plugins.register` are installed in each worker before its first scene.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import uuid
 from collections.abc import Callable
 from typing import Any
 
+from planners.plugins import PlannerPlugin, install, registrations
 from tamp_cli.bench.execute import StopFlag
 from tamp_cli.bench.scene_suite.run_one import run_scene_job, warm_up
 from tamp_cli.bench.scene_suite.spec import SceneJob, SceneRecord
@@ -49,11 +51,17 @@ def run_jobs(
     return [records[j.key] for j in jobs if j.key in records]
 
 
-def _worker_init() -> None:
+def _worker_init(plugins: tuple[PlannerPlugin, ...] = ()) -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # a terminal's Ctrl-C reaches the whole process group
+    install(plugins)
     warm_up()
+
+
+def _dask_job(job: SceneJob, plugins: tuple[PlannerPlugin, ...]) -> SceneRecord:
+    install(plugins)
+    return run_scene_job(job)
 
 
 def _in_pool(jobs: list[SceneJob], workers: int, stop: StopFlag, on_record: OnRecord | None) -> dict[str, SceneRecord]:
@@ -61,7 +69,9 @@ def _in_pool(jobs: list[SceneJob], workers: int, stop: StopFlag, on_record: OnRe
 
     ctx = multiprocessing.get_context("spawn")  # fresh interpreters: no inherited PyBullet/OMPL state
     records: dict[str, SceneRecord] = {}
-    pool = ctx.Pool(min(workers, len(jobs)) or 1, initializer=_worker_init, maxtasksperchild=20)
+    pool = ctx.Pool(
+        min(workers, len(jobs)) or 1, initializer=_worker_init, initargs=(registrations(),), maxtasksperchild=20
+    )
     try:
         pending = {job.key: pool.apply_async(run_scene_job, (job,)) for job in jobs}
         while pending and not stop.is_set():
@@ -100,8 +110,10 @@ def _on_dask(jobs: list[SceneJob], address: str, stop: StopFlag, on_record: OnRe
     tag = uuid.uuid4().hex[:8]
     records: dict[str, SceneRecord] = {}
     try:
+        plugins = registrations()
         futures = {
-            client.submit(run_scene_job, job, key=f"tamp-scenes-{tag}-{job.key}", pure=False): job.key for job in jobs
+            client.submit(_dask_job, job, plugins, key=f"tamp-scenes-{tag}-{job.key}", pure=False): job.key
+            for job in jobs
         }
         pending = list(futures)
         while pending and not stop.is_set():
