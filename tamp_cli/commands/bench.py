@@ -15,9 +15,6 @@ from tamp_cli.world.checkers import DEFAULT_CHECKER, check_checker_name
 if TYPE_CHECKING:
     from tamp_cli.bench import BenchResult
 
-_SUITE_TRIALS = {"table": 100, "mbm": 1, "scenes": 1}
-_SUITE_MAX_ITER = {"table": 1000, "mbm": None, "scenes": None}
-
 
 def _distances(text: str | None) -> tuple[float, ...] | None:
     if text is None:
@@ -151,8 +148,9 @@ def bench_command(
     """
     with cli_errors():
         from tamp_cli.bench import PAPER_MAX_ITERATIONS, BenchConfig, Budget, default_out_dir, run_bench
+        from tamp_cli.bench.spec import SUITE_MAX_ITERATIONS, SUITE_TRIALS
 
-        if suite not in _SUITE_TRIALS:
+        if suite not in SUITE_TRIALS:
             raise InputError(f"--suite {suite!r}: valid: mbm, scenes, table")
         out = out or default_out_dir(suite)
         if suite == "scenes":
@@ -171,7 +169,7 @@ def bench_command(
         if path is not None and suite != "mbm":
             raise InputError(f"{path}: a PATH argument is only used with --suite mbm (use --scenario FILE)")
         check_seed(seed)
-        default_iterations = PAPER_MAX_ITERATIONS if paper_settings else _SUITE_MAX_ITER[suite]
+        default_iterations = PAPER_MAX_ITERATIONS if paper_settings else SUITE_MAX_ITERATIONS[suite]
         iterations = default_iterations if max_iter is None else (max_iter or None)
         config_kwargs: dict[str, Any] = {}
         parsed = _distances(distances)
@@ -186,7 +184,7 @@ def bench_command(
             ablate=ablate,
             scenario=scenario,
             mbm_path=path,
-            trials=trials or _SUITE_TRIALS[suite],
+            trials=trials or SUITE_TRIALS[suite],
             max_problems=problems,
             seed=seed,
             budget=Budget(time_limit, iterations),
