@@ -101,7 +101,7 @@ def plan(
     params: Mapping[str, Any] | None = None,
     out: Path | str | None = None,
     max_replans: int = 5,
-    record: bool = False,
+    record: str | None = None,
     checker: str | None = None,
     on_event: Callable[[RunEvent], None] | None = None,
 ) -> RunReport:
@@ -113,7 +113,8 @@ def plan(
             per motion query [s]; ``params`` the planner's settings, merged over the scenario's).
         out: write report.json, trajectory.json, the PDDL and the pictures there; None writes nothing.
         max_replans: task replans allowed after geometric failures.
-        record: also write execution.gif (needs ``out``).
+        record: also write an animation of the execution, ``gif`` or ``mp4`` (needs ``out``; mp4 needs the
+            extra tamp[video]).
         checker: the planners' collision checker (``bound`` or ``pybullet``; default ``bound``).
         on_event: receives each :data:`~tamp_cli.run.events.RunEvent` (plan, action, replan, goal) as it
             happens.
@@ -131,8 +132,8 @@ def plan(
     from tamp_cli.world.checkers import check_checker_name
 
     loaded, scenario_file = _scenario_and_file(scenario)
-    if record and out is None:
-        raise InputError("record=True needs an output folder (out=...)")
+    if record is not None and out is None:
+        raise InputError(f"record={record!r} needs an output folder (out=...)")
     options = RunOptions.resolve(
         loaded, planner=planner, time_limit_s=time_limit, seed=seed, params=dict(params or {}),
         max_replans=max_replans, out_dir=None if out is None else Path(out), record=record,

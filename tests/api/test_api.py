@@ -51,7 +51,8 @@ def test_generate_returns_scenes_or_writes_them(tmp_path: Path) -> None:
         ({"planner": "nope"}, "unknown planner 'nope'"),
         ({"planner": "psbirrt", "params": {"goal_bias": 0.1}}, "unknown parameter 'goal_bias'"),
         ({"seed": -1}, "seed"),
-        ({"record": True}, "needs an output folder"),
+        ({"record": "gif"}, "needs an output folder"),
+        ({"record": "avi", "out": "unused"}, "valid: gif, mp4"),
     ],
 )
 def test_plan_rejects_bad_input_before_running(kwargs: dict[str, object], match: str) -> None:
