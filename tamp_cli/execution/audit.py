@@ -224,6 +224,9 @@ class _Replay:
         self.prefilter = prefilter
         self.geometric = tuple(world.geometric_links)
         self._boxes = {b: _aabb(b, pb.BASE_LINK, c) for b in self.bodies.values()}  # static ones never move
+        row = {link: i for i, link in enumerate(self.geometric)}
+        self._rows_a = np.array([row[a] for a, _ in self.self_pairs], dtype=int)
+        self._rows_b = np.array([row[b] for _, b in self.self_pairs], dtype=int)
 
     def run(self) -> None:
         w, c, log = self.w, self.w.client, self.log
@@ -259,10 +262,8 @@ class _Replay:
         if held_body is not None:
             held_near = _overlaps(self._boxes[held_body][None], body_boxes)[0]
             out += [(held_body, bodies[j], None, None) for j in np.nonzero(held_near)[0] if bodies[j] != held_body]
-        row = {link: i for i, link in enumerate(self.geometric)}
-        for a, b in self.self_pairs:
-            if _overlaps(link_boxes[row[a]][None], link_boxes[row[b]][None])[0, 0]:
-                out.append((robot, robot, a, b))
+        close = _overlaps(link_boxes, link_boxes)[self._rows_a, self._rows_b]
+        out += [(robot, robot, a, b) for (a, b), hit in zip(self.self_pairs, close.tolist(), strict=True) if hit]
         return out
 
     def exempt(self, index: int, held: str | None) -> frozenset[PairKey]:
