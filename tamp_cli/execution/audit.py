@@ -194,8 +194,8 @@ def audit_execution(
 ) -> AuditResult:
     """Replay ``log`` (recorded while executing ``segments``, in order) in a new world and measure it.
 
-    ``prefilter`` skips the pairs whose AABBs are farther apart than :data:`TOUCH_M` (the same result,
-    several times faster; ``tests/safety/test_audit.py`` compares the two).
+    ``prefilter`` skips the pairs whose AABBs are farther apart than :data:`TOUCH_M` (the same result with a
+    fifth of the queries; ``tests/safety/test_audit.py`` compares the two).
     """
     t0 = time.perf_counter()
     result = AuditResult(tolerance_m, base_tolerance_m, log.every_steps, 1.0 / (time_step_s * log.every_steps))
