@@ -82,7 +82,7 @@ def run_scenario(
         report.message = f"interrupted by {type(exc).__name__}: {exc}"
         raise
     finally:
-        report.allowed_collisions = allowed_collisions(executed, planning.acm.model_pairs)
+        report.allowed_collisions = allowed_collisions(executed, planning.acm.model_pairs, planning.acm.history)
         if options.out_dir is not None:
             gif = " (rendering execution.gif)" if options.record else ""
             log.info("writing the outputs to %s%s", options.out_dir, gif)

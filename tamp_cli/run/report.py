@@ -5,6 +5,7 @@ from __future__ import annotations
 import enum
 import platform
 import sys
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -138,9 +139,12 @@ def segment_dict(seg: Segment) -> dict[str, Any]:
     }
 
 
-def allowed_collisions(executed: list[Segment], model_pairs: tuple[tuple[str, str], ...]) -> dict[str, Any]:
+def allowed_collisions(
+    executed: list[Segment], model_pairs: tuple[tuple[str, str], ...], planned: Iterable[Allowance] = ()
+) -> dict[str, Any]:
     """Every allowed-collision-matrix entry in force during an executed segment (the grasp of every object
-    grasped included), in first-use order, plus the robot model's exempt link pairs (for report.json)."""
+    grasped included), in first-use order, the robot model's exempt link pairs, and every other entry in
+    force while planning (``planned``: e.g. for a grasp candidate that was not taken), for report.json."""
     used: dict[Allowance, None] = {}
     for seg in executed:
         used.update(dict.fromkeys(seg.allowances))
@@ -149,6 +153,7 @@ def allowed_collisions(executed: list[Segment], model_pairs: tuple[tuple[str, st
     return {
         "entries": [e.as_dict() for e in used],
         "robot_model_pairs": [list(p) for p in model_pairs],
+        "planning_only": [e.as_dict() for e in dict.fromkeys(planned) if e not in used],
     }
 
 

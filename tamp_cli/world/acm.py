@@ -123,6 +123,8 @@ class AllowedCollisionMatrix(HoldsWorld):
         self._hold(world)
         self._on_change = on_change
         self._stack: list[Allowance] = []
+        #: Every entry ever pushed, in first-use order (for the report: what was allowed while planning).
+        self.history: dict[Allowance, None] = {}
         self.version = 0
         self._cache: tuple[int, frozenset[PairKey]] | None = None
         checked = {frozenset(p) for p in world.self_pairs}
@@ -145,6 +147,7 @@ class AllowedCollisionMatrix(HoldsWorld):
         for entry in entries:
             self._validate(entry)
         self._stack.extend(entries)
+        self.history.update(dict.fromkeys(entries))
         self.changed()
         try:
             yield entries

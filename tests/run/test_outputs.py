@@ -75,6 +75,9 @@ def test_the_report_lists_every_allowed_collision_used(plan_run: PlanRunner) -> 
     assert all(set(e["links"]) <= gripper and e["body"] != "floor" and e["reason"] for e in entries)
     assert {"sponge may touch table1", "panda_hand, panda_leftfinger, panda_rightfinger may touch mug"} <= listed
     assert ["panda_link0", "panda_link1"] in report["allowed_collisions"]["robot_model_pairs"]
+    # every entry pushed while planning is listed too: executed, or planning only (never both)
+    planning_only = report["allowed_collisions"]["planning_only"]
+    assert all(e not in entries and e["reason"] for e in planning_only)
 
 
 def test_every_executed_motion_says_how_it_was_shown_free(plan_run: PlanRunner) -> None:
