@@ -172,33 +172,37 @@ def series_to_csv(series: Sequence[CostSeries]) -> str:
     return buf.getvalue()
 
 
-def write_anytime_plot(series: Sequence[CostSeries], planners: Sequence[str], time_limit_s: float, out: Path) -> Path:
+def write_anytime_plot(
+    series: Sequence[CostSeries], planners: Sequence[str], time_limit_s: float, out: Path, note: str = ""
+) -> Path:
     """Two panels against time (log scale): the share of runs solved (of all runs in ``series``, unsolved
     ones included), and the median normalized best cost of the runs solved by then, with its interquartile
-    band."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
+    band. ``note`` (n, time limit, seed) goes in the title; planners keep the colours of the other plots
+    (:func:`tamp_cli.bench.plots.planner_colors`)."""
     import numpy as np
 
     from tamp_cli.atomic import write_with
+    from tamp_cli.bench.plots import MARKERS, planner_colors, pyplot
 
+    plt = pyplot()
     grid = np.geomspace(0.01, time_limit_s, 120)
     norm = normalized(series)
+    colors = planner_colors(len(planners))
     fig, (ax_s, ax_c) = plt.subplots(1, 2, figsize=(11, 4.5))
-    for k, planner in enumerate(p for p in planners if any(s.planner == p for s in norm)):
+    for k, planner in enumerate(planners):
         runs = [s for s in norm if s.planner == planner]
+        if not runs:
+            continue
         values = np.array([[cost_at(s, t) for t in grid] for s in runs])
-        color = f"C{k % 10}"
-        ax_s.plot(grid, solved_share(runs, planner, list(grid)), color=color, label=planner)
+        style = {"color": colors[k], "marker": MARKERS[k % len(MARKERS)], "markevery": 12 + k, "markersize": 5}
+        ax_s.plot(grid, solved_share(runs, planner, list(grid)), label=planner, **style)
         med, lo, hi = (np.full(len(grid), np.nan) for _ in range(3))
         for j in range(len(grid)):
             col = values[:, j][np.isfinite(values[:, j])]
             if len(col):
                 lo[j], med[j], hi[j] = np.percentile(col, [25, 50, 75])
-        ax_c.plot(grid, med, color=color, label=planner)
-        ax_c.fill_between(grid, lo, hi, color=color, alpha=0.15, linewidth=0)
+        ax_c.plot(grid, med, label=planner, **style)
+        ax_c.fill_between(grid, lo, hi, color=colors[k], alpha=0.15, linewidth=0)
     ax_s.set(xscale="log", xlabel="time [s]", ylabel="runs solved [%]", title="Solved by time t", ylim=(-2, 102))
     ax_c.set(
         xscale="log",
@@ -208,9 +212,11 @@ def write_anytime_plot(series: Sequence[CostSeries], planners: Sequence[str], ti
     )
     for ax in (ax_s, ax_c):
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="small")
+    ax_c.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False)
+    if note:
+        fig.suptitle(note, fontsize="medium")
     fig.tight_layout()
     try:
-        return write_with(out, lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+        return write_with(out, lambda tmp: fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight"))
     finally:
         plt.close(fig)

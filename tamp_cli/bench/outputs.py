@@ -22,7 +22,7 @@ from typing import Any
 from tamp_cli.atomic import ensure_dir, write_json, write_text, write_with
 from tamp_cli.bench.anytime import CostSeries, series_to_csv, write_anytime_plot
 from tamp_cli.bench.benchlog import build_database
-from tamp_cli.bench.plots import write_plots
+from tamp_cli.bench.plots import figure_note, write_plots
 from tamp_cli.bench.records import RunRecord, records_to_csv
 from tamp_cli.errors import OutputError
 
@@ -104,7 +104,8 @@ def write_outputs(
         written.files += write_plots(records, summary, planners, out)
         if solved:
             limit = float(summary.get("time_limit_s") or max(t for s in solved for t, _ in s.points))
-            written.files.append(write_anytime_plot(series, planners, limit, out / "anytime.png"))
+            note = figure_note(summary, records)
+            written.files.append(write_anytime_plot(series, planners, limit, out / "anytime.png", note))
     except ImportError as exc:  # matplotlib is a core dependency; keep the data if it is broken
         written.warnings.append(f"plots not written: {exc}")
     from tamp_cli.report_html import write_bench_html

@@ -44,6 +44,11 @@ def test_three_small_generated_scenes_plan_and_verify_every_goal(tmp_path: Path,
         report = json.loads((out / "runs" / row["key"] / "report.json").read_text())
         assert all(g["passed"] for g in report["goals"])
     assert sorted(p.name for p in (out / "scenes").glob("*.yaml")) == [f"gen_s0_000{i}.yaml" for i in range(3)]
+    page = (out / "report.html").read_text(encoding="utf-8")  # the suite's page links each run's own page
+    assert 'id="headline">3/3 scenes succeeded' in page
+    for row in rows:
+        assert f'<a href="runs/{row["key"]}/report.html">{row["key"]}</a>' in page
+        assert (out / "runs" / row["key"] / "report.html").is_file()
 
 
 def test_the_paper_scene_runs_at_the_start_middle_and_end(tmp_path: Path) -> None:

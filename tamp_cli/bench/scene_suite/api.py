@@ -4,6 +4,7 @@ Outputs (docs/scenes.md)::
 
     results.csv      one row per run (the paper scene's reference runs flagged ``is_paper``)
     summary.json     success rate, failures by class, replans, time against the paper scene
+    report.html      the summary, the failures and one row per scene, linked to each run's report.html
     scenes/          the generated scenario files (with --generate)
     runs/<key>/      each run's report.json, trajectory.json, PDDL and coverage.png
 """
@@ -119,6 +120,9 @@ def run_scene_bench(
     summary = summarize_scenes(records, meta)
     write_text(out / "results.csv", records_to_csv(records))
     write_json(out / "summary.json", summary)
+    from tamp_cli.report_html import write_scenes_html
+
+    write_scenes_html(out / "report.html", summary, records)
     return SceneBenchResult(records, summary, out, len(jobs), flag.is_set())
 
 
