@@ -29,6 +29,8 @@ from tamp_cli.world.world import World
 
 FloatArray = NDArray[np.float64]
 
+#: Arm links whose place depends on the posture, not on the tool pose alone (the hand and fingers do not).
+_POSTURE_LINKS = frozenset(f"panda_link{i}" for i in range(1, 7))
 _IK_RANK = {IKStatus.OK: 0, IKStatus.IN_COLLISION: 1, IKStatus.JOINT_LIMITS: 2, IKStatus.NO_CONVERGENCE: 3}
 
 #: Resolution of the independent re-check of every path before execution [rad].
@@ -49,6 +51,9 @@ class MotionSettings:
         seed: base seed; query k uses ``seed * 1000 + k``.
         params: planner settings (``--param``).
         ik_seeds: IK seeds per key pose (grasp, release).
+        ik_posture_seeds: further IK seeds for a key pose whose solutions so far all put an arm link into a
+            static body (a bin wall, the table): the pose is reached, the posture is wrong, and another
+            branch of the arm's redundancy often clears it.
         max_candidates: grasp or placement candidates tried per action before it is declared infeasible.
     """
 
@@ -57,6 +62,7 @@ class MotionSettings:
     seed: int = 0
     params: Mapping[str, Any] = field(default_factory=dict)
     ik_seeds: int = 8
+    ik_posture_seeds: int = 24
     max_candidates: int = 12
 
 
@@ -177,7 +183,24 @@ class MotionContext:
             if best is None or _IK_RANK[result.status] < _IK_RANK[best.status]:
                 best = result
         assert best is not None
+        if self.settings.ik_posture_seeds > 0 and self._posture_collision(best):
+            # Only the posture collides: the random seeds of a longer search reach the arm's other branches.
+            more = solve_ik(
+                self.world, self.checker, position, quat, seeds=self.settings.ik_posture_seeds, rng=self.rng
+            )
+            if more.status is IKStatus.OK:
+                return more
         return best
+
+    def _posture_collision(self, result: IKResult) -> bool:
+        """Whether an IK answer failed only because an arm link (not the hand, which the pose places) is in
+        a static body: one that is neither movable nor held."""
+        if result.status is not IKStatus.IN_COLLISION or result.colliding_pair is None:
+            return False
+        names = set(result.colliding_pair)
+        arm = {n for n in names if n in _POSTURE_LINKS}
+        others = names - arm
+        return bool(arm) and not any(n in self.world.movable for n in others)
 
     def aimed(self, target: Vec3) -> FloatArray:
         """The home posture with joint 1 turned so the arm faces ``target`` (within joint 1's range)."""

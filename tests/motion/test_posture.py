@@ -1,0 +1,67 @@
+"""A grasp behind a tall bin: the first IK answers put the forearm into the bin wall, another branch of the
+arm's redundancy clears it. The pick must search postures before it calls the object unreachable (found in
+scene 29 of ``tamp generate --seed 0``; this is that scene with only the bin and the object that matter)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from tamp_cli.motion.context import FailureKind
+from tamp_cli.scenario import load_scenario
+from tests.motion.conftest import Rig
+
+BEHIND_A_TALL_BIN = """\
+schema: 1
+name: behind_a_tall_bin
+description: a flat box 10 cm behind an 18 cm tall bin, seen from the robot
+robot:
+  model: franka_panda
+  base_pose: {position_m: [0.486, -0.348, 0.68], quat_xyzw: [0.0, 0.0, 0.9751506, 0.2215428]}
+table:
+  name: table1
+  size_m: [1.24, 1.03, 0.056]
+  pose: {position_m: [0.0, 0.0, 0.68]}
+bins:
+- name: bin2
+  size_m: [0.253, 0.241, 0.181]
+  wall_thickness_m: 0.01
+  pose: {position_m: [0.216, 0.024, 0.68]}
+objects:
+- name: flat
+  shape: {kind: box, size_m: [0.04, 0.101, 0.036]}
+  pose: {position_m: [0.216, 0.248, 0.68], quat_xyzw: [0.0, 0.0, -0.9640913, 0.2655712]}
+  mass_kg: 0.087
+tools:
+  sponge:
+    name: sponge
+    size_m: [0.094, 0.046, 0.021]
+    pose: {position_m: [0.503, 0.151, 0.68], quat_xyzw: [0.0, 0.0, -0.4938397, 0.8695529]}
+goals:
+  in_bin: {flat: bin2}
+"""
+
+
+@pytest.fixture()
+def rig(tmp_path: Path):  # type: ignore[no-untyped-def]
+    path = tmp_path / "behind_a_tall_bin.yaml"
+    path.write_text(BEHIND_A_TALL_BIN, encoding="utf-8")
+    made = Rig(load_scenario(path))
+    yield made
+    made.close()
+
+
+def test_a_grasp_whose_forearm_hits_a_bin_wall_is_found_on_another_branch(rig: Rig) -> None:
+    motion = rig.actions.pick(0, "pick(flat)", "flat", destination="bin2")
+    assert motion.ok, motion.failure
+    assert rig.world.attached is not None and rig.world.attached.name == "flat"
+
+
+def test_without_the_posture_search_the_same_pick_calls_the_object_unreachable(rig: Rig) -> None:
+    # The mechanism under test, switched off: the first seeds' answers all put panda_link5 into bin2.
+    rig.ctx.settings = dataclasses.replace(rig.ctx.settings, ik_posture_seeds=0)
+    motion = rig.actions.pick(0, "pick(flat)", "flat", destination="bin2")
+    assert motion.failure is not None and motion.failure.kind is FailureKind.UNREACHABLE
+    assert "panda_link5 vs bin2" in motion.failure.message
