@@ -111,13 +111,22 @@ def _draw(
         lo_x, lo_y, hi_x, hi_y = min(lo_x, tx0), min(lo_y, ty0), max(hi_x, tx1), max(hi_y, ty1)
     extent = (float(x0), float(x1), float(y0), float(y1))
     hits = grid.hits.T.astype(float)  # (ny, nx), origin lower: row 0 is the lowest y
-    ax.imshow(np.zeros_like(hits), extent=extent, origin="lower", cmap=ListedColormap([_UNWIPED]), zorder=1)
+    ax.imshow(
+        np.zeros_like(hits),
+        extent=extent,
+        origin="lower",
+        cmap=ListedColormap([_UNWIPED]),
+        interpolation="nearest",
+        zorder=1,
+    )
     wiped = np.ma.masked_less_equal(hits, 0.0)
     image = None
     if wiped.count():
         cmap = LinearSegmentedColormap.from_list("wiped", list(_WIPED))
         top = max(float(hits.max()), 2.0)
-        image = ax.imshow(wiped, extent=extent, origin="lower", cmap=cmap, norm=LogNorm(1.0, top), zorder=2)
+        image = ax.imshow(
+            wiped, extent=extent, origin="lower", cmap=cmap, norm=LogNorm(1.0, top), interpolation="nearest", zorder=2
+        )
     ax.add_patch(
         Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor=_OUTLINE, linewidth=2.0, linestyle="--", zorder=3)
     )
