@@ -59,6 +59,13 @@ MUTATIONS: tuple[Mutation, ...] = (
         "a biased draw aims again at the node the previous CONNECT just failed to reach",
     ),
     Mutation(
+        "psbirrt-advancing-connect-counts-as-failed",
+        "planners/birrt.py",
+        "                failed = (1 - grow, i_new) if c_state is GrowState.TRAPPED else None\n",
+        "                failed = (1 - grow, i_new)\n",
+        "a single CONNECT step that advanced without joining counts as a failure, so the bias is redrawn",
+    ),
+    Mutation(
         "psbirrt-no-ellipse",
         "planners/psbirrt.py",
         "        if self._informed is not None and u < p_bias + s.ellipse_probability:\n",

@@ -64,8 +64,9 @@ class BiRRT(NumpyPlanner):
     def __init__(self, si: Any, settings: PlannerSettings | None = None, checker: MotionChecker | None = None) -> None:
         super().__init__(si, settings, checker)
         self._alternate = True
-        #: After a CONNECT that failed: (index of the tree that tried to connect, index of the node of the
-        #: other tree it aimed at); None after an iteration without a failed CONNECT.
+        #: After a CONNECT that was blocked (it ended TRAPPED): (index of the tree that tried to connect, index
+        #: of the node of the other tree it aimed at); None after an iteration without one. A single step
+        #: that advanced without joining (``connection_threshold``) is progress, not a failure.
         self.failed_connect: tuple[int, int] | None = None
 
     # ----------------------------------------------------------------- hooks
@@ -187,7 +188,7 @@ class BiRRT(NumpyPlanner):
             if state is not GrowState.TRAPPED:
                 q_new = tree.q[i_new].copy()
                 c_state, j, steps = self._connect(other, q_new)
-                failed = (1 - grow, i_new)
+                failed = (1 - grow, i_new) if c_state is GrowState.TRAPPED else None
                 if c_state is GrowState.REACHED:
                     if grow == 0:
                         path = join_trees(tree, i_new, other, j, shared=True)

@@ -31,6 +31,8 @@ class Step:
     bias: float
     #: The previous CONNECT failed to reach the other tree's newest node, from this tree.
     after_failed_connect: bool = False
+    #: The previous CONNECT, from this tree toward the other tree's newest node, advanced without joining.
+    after_advanced_connect: bool = False
 
 
 class SpyPSBiRRT(PSBiRRT):
@@ -39,6 +41,12 @@ class SpyPSBiRRT(PSBiRRT):
     def __init__(self, *args: Any) -> None:
         super().__init__(*args)
         self.log: list[Step] = []
+        self._last_connect: tuple[int, GrowState] | None = None
+
+    def _connect(self, tree: Tree, target: np.ndarray) -> tuple[GrowState, int, int]:
+        state, i, steps = super()._connect(tree, target)
+        self._last_connect = (0 if tree is self.trees[0] else 1, state)
+        return state, i, steps
 
     def _extend(self, tree: Tree, target: np.ndarray) -> tuple[GrowState, int]:
         grow = 0 if tree is self.trees[0] else 1
@@ -47,10 +55,13 @@ class SpyPSBiRRT(PSBiRRT):
         near = tree.q[tree.nearest(target)].copy()
         bias = self.bias_probability
         after_failed = self.failed_connect == (grow, len(other) - 1)
+        last, self._last_connect = self._last_connect, None
+        after_advanced = last == (grow, GrowState.ADVANCED)
         before = len(tree)
         state, i = super()._extend(tree, target)
         added = tree.q[i].copy() if len(tree) > before else None
-        self.log.append(Step(grow, np.array(target, copy=True), newest, near, added, bias, after_failed))
+        step = Step(grow, np.array(target, copy=True), newest, near, added, bias, after_failed, after_advanced)
+        self.log.append(step)
         return state, i
 
 
@@ -109,6 +120,22 @@ def test_a_biased_draw_never_retries_the_connect_that_just_failed() -> None:
     biased_off = [s for s in steps_off if np.array_equal(s.target, s.other_newest)]
     repeats_off = sum(s.after_failed_connect for s in biased_off)
     assert total(off, "biased_repeats") == repeats_off > 0.25 * len(biased_off)
+
+
+def test_a_connect_step_that_advanced_without_joining_is_not_a_failure() -> None:
+    """Under the source project's joining rule (``connection_threshold``) CONNECT is a single step; one that
+    advanced but did not join is progress, so the bias keeps pulling that tree toward the same node."""
+    world = boxes_3d()
+    params: dict[str, object] = {
+        "range": 0.1,
+        "connection_threshold": 0.025,
+        "elliptical_sampling": False,
+        "bias_smoothing": False,
+    }
+    _, steps = spy_runs(world, params, range(3))
+    biased = [s for s in steps if np.array_equal(s.target, s.other_newest)]
+    assert any(s.after_advanced_connect for s in biased), "the bias must follow an advancing CONNECT"
+    assert not any(s.after_failed_connect for s in biased)
 
 
 def test_both_trees_extend_when_alternating_and_only_the_start_tree_otherwise() -> None:
