@@ -130,3 +130,24 @@ def capture_figures(monkeypatch: pytest.MonkeyPatch) -> list:
     monkeypatch.setattr(plt, "subplots", subplots)
     monkeypatch.setattr(plt, "close", lambda fig: None)
     return made
+
+
+def test_anytime_plot_names_the_runs_and_keeps_the_planner_colours(
+    sweep: BenchResult, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from tamp_cli.bench.anytime import CostSeries, write_anytime_plot
+
+    planners = sweep.planners
+    series = [CostSeries(planners[1], "d=3.13", k, ((0.05 * (k + 1), 5.0), (0.5, 4.0))) for k in range(3)]
+    series.append(CostSeries(planners[1], "d=3.13", 3, ()))  # a run that never solved counts too
+    figures = capture_figures(monkeypatch)
+    note = figure_note(sweep.summary, sweep.records)
+    write_anytime_plot(series, planners, 2.0, tmp_path / "anytime.png", note)
+    fig = figures[0]
+    assert fig._suptitle.get_text() == note
+    solved, cost = fig.axes[:2]
+    (line,) = solved.get_lines()
+    assert line.get_label() == planners[1] and line.get_color() == planner_colors(len(planners))[1]
+    assert max(line.get_ydata()) == pytest.approx(75.0)  # 3 of the 4 runs
+    fig.canvas.draw()
+    assert cost.get_legend().get_window_extent().x0 >= cost.get_window_extent().x1  # outside the axes
