@@ -13,7 +13,7 @@ def planners_command(
     settings: Annotated[bool, typer.Option("--settings", "-s", help="Also list each planner's settings.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print machine-readable JSON instead of text.")] = False,
 ) -> None:
-    """List the motion planners that --planner accepts (tamp's own and OMPL's built-ins)."""
+    """List the motion planners that --planner accepts (tamp's own, OMPL's built-ins and plugins)."""
     with cli_errors():
         infos = _list()
         if as_json:
@@ -21,8 +21,9 @@ def planners_command(
             return
         out = stdout()
         width = max(len(i["name"]) for i in infos)
+        kind_width = max(len(i["kind"]) for i in infos)
         for info in infos:
-            out.print(f"{info['name']:<{width}}  {info['kind']:<4}  {info['description']}")
+            out.print(f"{info['name']:<{width}}  {info['kind']:<{kind_width}}  {info['description']}")
             if settings:
                 for p in info["params"]:
                     within = f", within {p['range']}" if p["range"] is not None else ""
