@@ -129,6 +129,10 @@ def test_entry_point_planner_runs_from_the_cli_with_workers(entry_point: str, tm
 
     assert tamp.planners.info(entry_point).kind == "plugin"
     assert "entry point tamp-plugin-demo" in tamp.planners.info(entry_point).description
+    listed = CliRunner().invoke(app, ["planners", "--json"])
+    assert listed.exit_code == 0, listed.output
+    mine = [p for p in json.loads(listed.stdout) if p["name"] == entry_point]
+    assert [p["kind"] for p in mine] == ["plugin"] and "straight_first" in {q["name"] for q in mine[0]["params"]}
     args = ["bench", "-p", entry_point, "--distances", "3.13,3.16", "--trials", "2", "--seed", "3"]
     args += ["--time-limit", "2", "--max-iter", "300", "--workers", "2", "--out", str(tmp_path)]
     result = CliRunner().invoke(app, args)
