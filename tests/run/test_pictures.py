@@ -138,6 +138,7 @@ def test_report_html_shows_every_goal_step_and_picture(paper: PlanRun) -> None:
     assert [p.shape[:2] for p in pictures] == [
         iio.imread(paper.out / n).shape[:2] for n in ("final.png", "coverage.png")
     ]
+    assert f"{report['audit']['n_states']} executed physics states replayed" in page
     assert 'id="contacts"' in page and 'src="http' not in page  # self-contained
 
 
