@@ -4,7 +4,9 @@ For every case (benchmarks/fuzz_cases.py) the script writes the file, runs ``pyt
 with a time limit and checks four oracles:
 
 * **internal**: exit code 70 (an internal error where the input is at fault);
-* **hang**: no exit within ``--timeout`` seconds (the process group is killed);
+* **hang**: no exit within ``--timeout`` seconds (the process group is killed). Such a case runs once
+  more with ``--slow-timeout``: if it then succeeds (exit 0, a valid command that simply takes longer,
+  such as a small but complete ``tamp bench``) it is counted as **slow**, not as a hang;
 * **multi-line**: an error that is not exactly one ``error: ...`` line on stderr (Click's
   ``Usage: ... Error: ...`` box among them, also counted as **usage**);
 * **out of range**: exit 0 for a number outside the range that docs/scenario-format.md documents.
@@ -85,12 +87,23 @@ def make_file(case: Case, tmp: Path) -> str:
     return str(path)
 
 
-def run_one(case: Case, timeout: float, task_timeout: float, task_sample: float, seed: int) -> dict[str, Any]:
+def run_one(
+    case: Case, timeout: float, task_timeout: float, task_sample: float, seed: int, slow_timeout: float = 120.0
+) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="tamp-fuzz-") as tmp_name:
         tmp = Path(tmp_name)
         file = make_file(case, tmp)
         args = [a.replace("{file}", file).replace("{tmp}", tmp_name) for a in case.args]
         result = _run(args, tmp, timeout)
+        result["slow"] = False
+        if result["hang"] and slow_timeout > timeout:  # a hang, or a valid command that takes longer?
+            with tempfile.TemporaryDirectory(prefix="tamp-fuzz-") as again_name:
+                again = Path(again_name)
+                file_again = make_file(case, again)
+                args_again = [a.replace("{file}", file_again).replace("{tmp}", again_name) for a in case.args]
+                rerun = _run(args_again, again, slow_timeout)
+            if rerun["rc"] == 0 and not rerun["hang"]:
+                result.update(hang=False, slow=True, rc=0, rerun_seconds=rerun["seconds"])
         result.update(family=case.family, name=case.name, args=args)
         if case.number is not None and result["rc"] == 0:
             path, value = case.number
@@ -156,6 +169,7 @@ def summarize(results: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
             "other_exits": dict(Counter(r["rc"] for r in rows if r["rc"] not in (0, 2))),
             "internal": sum(r["internal"] for r in rows),
             "hangs": sum(r["hang"] for r in rows),
+            "slow_valid": sum(r.get("slow", False) for r in rows),
             "multi_line": sum(r["multi_line"] for r in rows),
             "usage_errors": sum(r["usage"] for r in rows),
             "out_of_range_accepts": sum(r.get("out_of_range", False) for r in rows),
@@ -175,6 +189,9 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--timeout", type=float, default=10.0, help="hang limit per command [s]")
     parser.add_argument("--task-timeout", type=float, default=60.0, help="hang limit of plan --task-only [s]")
+    parser.add_argument(
+        "--slow-timeout", type=float, default=120.0, help="limit of the second run of a case past --timeout [s]"
+    )
     parser.add_argument("--task-sample", type=float, default=0.15, help="share of valid files also task-planned")
     parser.add_argument("--out", type=Path, default=Path("fuzz-results.json"))
     args = parser.parse_args()
@@ -182,7 +199,10 @@ def main() -> None:
     start = time.perf_counter()
     with ThreadPoolExecutor(args.workers) as pool:
         results = list(
-            pool.map(lambda c: run_one(c, args.timeout, args.task_timeout, args.task_sample, args.seed), todo)
+            pool.map(
+                lambda c: run_one(c, args.timeout, args.task_timeout, args.task_sample, args.seed, args.slow_timeout),
+                todo,
+            )
         )
     table = summarize(results)
     args.out.write_text(
@@ -190,6 +210,7 @@ def main() -> None:
     )
     print(f"{len(results)} cases in {time.perf_counter() - start:.0f} s (seed {args.seed}, {args.workers} workers)")
     columns = [("cases", "cases"), ("exit_0", "exit0"), ("exit_2", "exit2"), ("internal", "int."), ("hangs", "hang")]
+    columns += [("slow_valid", "slow")]
     columns += [("multi_line", "multi"), ("usage_errors", "usage"), ("out_of_range_accepts", "range")]
     columns += [("median_s", "med s"), ("max_s", "max s"), ("task_only_runs", "task"), ("task_only_bad", "bad")]
     print(f"{'family':<11} " + " ".join(f"{label:>6}" for _, label in columns) + "  other exits")
