@@ -232,8 +232,9 @@ def _render(result: BenchResult) -> None:
     from rich.table import Table
     from rich.text import Text
 
-    console = stdout()
-    console.width = max(console.width, 40 + 24 * len(result.planners), 180)
+    from tamp_cli.tables import split_to_width
+
+    console = stdout()  # as wide as the terminal ($COLUMNS, else 80 when stdout is not a terminal)
     summary = result.summary
     planners = result.planners
     groups = summary["groups"]
@@ -251,56 +252,53 @@ def _render(result: BenchResult) -> None:
         )
     from tamp_cli.bench.titles import table_title
 
-    table = Table(title=Text(table_title(summary)))
-    table.add_column(first)
-    if free:
-        table.add_column("straight\nfree", justify="right")
-    for p in planners:
-        table.add_column(f"{p}\navg path", justify="right")
-        table.add_column("succ", justify="right")
-    for g in groups:
-        row = [g] + ([_fmt(free.get(g), ".0%")] if free else [])
-        for p in planners:
-            c = cells[g][p]
-            row += [_fmt(c["mean_path_length"], ".3f"), f"{c['solved']}/{c['runs']}"]
-        table.add_row(*row)
-    console.print(table)
-    detail = Table(title="Effort per run (times over all runs; x = ratio to ompl.RRTConnect)")
-    for name in (
-        first,
-        "planner",
-        "med time ms",
-        "x",
-        "mean time ms",
-        "med checks",
-        "x",
-        "med iter",
-        "θ-cut len",
-        "simpl. len",
-        "rewires",
-        "invalid",
-        "certified",
-    ):
-        detail.add_column(name, justify="left" if name in (first, "planner") else "right", no_wrap=True)
-    for g in [*groups, "all"]:
-        for p in planners:
-            c = cells[g][p]
-            detail.add_row(
-                g,
-                p,
-                _fmt(c["median_time_s"], ".1f", 1e3),
-                _fmt(c["median_time_ratio"], ".2f"),
-                _fmt(c["mean_time_s"], ".1f", 1e3),
-                _fmt(c["median_collision_checks"], ".0f"),
-                _fmt(c["median_collision_checks_ratio"], ".2f"),
-                _fmt(c["median_iterations"], ".0f"),
-                _fmt(c["mean_postprocessed_length"], ".3f"),
-                _fmt(c["mean_simplified_length"], ".3f"),
-                _fmt(c["mean_rewires"], ".0f"),
-                str(c["invalid_paths"]),
-                f"{c['certified_paths']}/{c['solved']}",
-            )
-    console.print(detail)
+    def table_one(chosen: list[str]) -> Table:
+        table = Table()
+        table.add_column(first)
+        if free:
+            table.add_column("straight\nfree", justify="right")
+        for p in chosen:
+            table.add_column(f"{p}\navg path", justify="right")
+            table.add_column("succ", justify="right")
+        for g in groups:
+            row = [g] + ([_fmt(free.get(g), ".0%")] if free else [])
+            for p in chosen:
+                c = cells[g][p]
+                row += [_fmt(c["mean_path_length"], ".3f"), f"{c['solved']}/{c['runs']}"]
+            table.add_row(*row)
+        return table
+
+    console.print(Text(table_title(summary)))  # one line however wide: the terminal wraps text, not tables
+    for table in split_to_width(console, list(planners), table_one):
+        console.print(table)
+    effort = {
+        "med time ms": lambda c: _fmt(c["median_time_s"], ".1f", 1e3),
+        "x": lambda c: _fmt(c["median_time_ratio"], ".2f"),
+        "mean time ms": lambda c: _fmt(c["mean_time_s"], ".1f", 1e3),
+        "med checks": lambda c: _fmt(c["median_collision_checks"], ".0f"),
+        "x ": lambda c: _fmt(c["median_collision_checks_ratio"], ".2f"),
+        "med iter": lambda c: _fmt(c["median_iterations"], ".0f"),
+        "θ-cut len": lambda c: _fmt(c["mean_postprocessed_length"], ".3f"),
+        "simpl. len": lambda c: _fmt(c["mean_simplified_length"], ".3f"),
+        "rewires": lambda c: _fmt(c["mean_rewires"], ".0f"),
+        "invalid": lambda c: str(c["invalid_paths"]),
+        "certified": lambda c: f"{c['certified_paths']}/{c['solved']}",
+    }
+
+    def effort_table(chosen: list[str]) -> Table:
+        detail = Table()
+        detail.add_column(first, no_wrap=True)
+        detail.add_column("planner", no_wrap=True)
+        for name in chosen:
+            detail.add_column(name.strip(), justify="right", no_wrap=True)
+        for g in [*groups, "all"]:
+            for p in planners:
+                detail.add_row(g, p, *(effort[name](cells[g][p]) for name in chosen))
+        return detail
+
+    console.print("Effort per run (times over all runs; x = ratio to ompl.RRTConnect)")
+    for detail in split_to_width(console, list(effort), effort_table):
+        console.print(detail)
     db = result.written.database
     console.print(
         f"outputs: {result.out} ({len(result.written.logs)} OMPL logs"
