@@ -50,6 +50,14 @@ LIBRARY_LOGGERS = ("tamp_cli", "planners")
 def set_verbose(on: bool) -> None:
     """``tamp -v``: the library's log (INFO and up) goes to stderr, and replaces the spinner."""
     _VERBOSE[0] = on
+    from tamp_cli.motion.ompl_log import OMPL_LOG_ENV
+
+    if on and OMPL_LOG_ENV not in os.environ:
+        os.environ[OMPL_LOG_ENV] = "warn"  # spawned benchmark workers inherit it
+        _VERBOSE.append(True)  # remember that -v set it
+    elif not on and len(_VERBOSE) > 1:
+        os.environ.pop(OMPL_LOG_ENV, None)
+        del _VERBOSE[1:]
     for name in LIBRARY_LOGGERS:
         logger = logging.getLogger(name)
         logger.removeHandler(_HANDLER)

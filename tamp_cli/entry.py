@@ -13,4 +13,28 @@ def run() -> None:
     except KeyboardInterrupt:
         sys.stderr.write("error: interrupted\n")
         raise SystemExit(130) from None
-    app()
+    try:
+        app()
+    finally:
+        _quiet_teardown()
+
+
+def _quiet_teardown() -> None:
+    """After the command has said everything it had to say, send what the interpreter's shutdown writes
+    to stderr to ``/dev/null``: nanobind's "leaked instances" report for objects that OMPL's C++ side
+    still holds (BIT* inside ``ompl.tools.Benchmark`` keeps its SpaceInformation). Kept with ``-v`` or
+    ``TAMP_DEBUG=1``."""
+    import os
+
+    from tamp_cli.console import debug_enabled, verbose
+
+    if verbose() or debug_enabled():
+        return
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 2)
+        os.close(devnull)
+    except (OSError, ValueError):  # no real stderr (a test runner's capture): nothing to quieten
+        return

@@ -102,12 +102,12 @@ class _Session:
     # ------------------------------------------------------------------------------ the experiment
     def run(self) -> ExperimentOutcome:
         from ompl import tools as ot
-        from ompl import util as ou
 
         from planners import make_planner
+        from tamp_cli.motion.ompl_log import apply_ompl_log_level
         from tamp_cli.motion.ompl_query import build_setup
 
-        ou.setLogLevel(ou.LOG_WARN)
+        apply_ompl_log_level()
         self.world, self.checker = cached_world(self.exp.world_spec, self.options.checker, self.exp.held)
         self.timed = TimedValidity(self.checker)
         self.ss = build_setup(self.timed)
@@ -143,6 +143,16 @@ class _Session:
             return ExperimentOutcome(self.exp.key, self.records, _save_log(bench), self.cost_series)
         finally:
             del bench  # free the C++ Benchmark (and its Python callbacks) before the setup it refers to
+            self._release()
+
+    def _release(self) -> None:
+        """Free the planners and the setup now: a planner's internal graph (BIT*'s) holds the setup's
+        SpaceInformation, which nanobind would otherwise report as leaked at exit."""
+        for planner in getattr(self, "planners", []):
+            planner.clear()
+        self.planners = []
+        self.ss.clear()
+        del self.ss, self.si, self.space
 
     def _set_query(self, query: Any) -> None:
         a, b = self.space.allocState(), self.space.allocState()

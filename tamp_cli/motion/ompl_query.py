@@ -177,12 +177,12 @@ def plan_motion(
         independent_check: ``path -> (ok, reason)``; a path that fails it is a FAILED_CHECK.
         describe_collision: ``q -> "link vs body"`` for start/goal error messages.
     """
-    from ompl import util as ou
 
     from planners import make_planner
     from planners.registry import set_ompl_seed
+    from tamp_cli.motion.ompl_log import apply_ompl_log_level
 
-    ou.setLogLevel(ou.LOG_WARN)
+    apply_ompl_log_level()
     checks_before = int(checker.n_state_checks)
     name = planner
     for label, q, status in (("start", start, MotionStatus.INVALID_START), ("goal", goal, MotionStatus.INVALID_GOAL)):
