@@ -117,8 +117,12 @@ class BenchProgress:
             self._bar.update(self._task, total=total, description=self.current)
 
     def on_record(self, record: Any) -> None:
+        self.advance(f"{record.problem} {record.planner}")
+
+    def advance(self, label: str) -> None:
+        """One more run finished; ``label`` says which."""
         self.done += 1
-        self.current = f"{record.problem} {record.planner}"
+        self.current = label
         if self._bar is not None:
             self._bar.update(self._task, advance=1, description=self.current)
 

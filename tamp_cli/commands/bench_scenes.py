@@ -59,26 +59,18 @@ def run_scenes_suite(
 
 
 def _with_progress(run: Any, config: Any) -> Any:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from tamp_cli.progress import BenchProgress
 
-    with Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=stderr(),
-        transient=True,
-    ) as progress:
-        task = progress.add_task("preparing scenes", total=None)
+    with BenchProgress(stderr()) as progress:
         done = {"ok": 0, "n": 0}
 
         def on_start(total: int) -> None:
-            progress.update(task, total=total, description="scenes")
+            progress.on_start(total, total)
 
         def on_record(record: Any) -> None:
             done["n"] += 1
             done["ok"] += int(record.success)
-            progress.update(task, advance=1, description=f"scenes ({done['ok']}/{done['n']} ok) {record.key}")
+            progress.advance(f"scenes ({done['ok']}/{done['n']} ok) {record.key}")
 
         return run(config, on_start, on_record)
 

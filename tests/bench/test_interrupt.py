@@ -40,3 +40,27 @@ def test_a_second_ctrl_c_still_writes_the_finished_runs(tmp_path: Path, workers:
     with (out / "results.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert 3 <= len(rows) < 160, len(rows)
+
+
+def test_a_second_ctrl_c_still_writes_the_finished_scenes(tmp_path: Path) -> None:
+    out = tmp_path / "scenes"
+    cmd = [sys.executable, "-m", "tamp_cli", "bench", "--suite", "scenes", "--generate", "4", "--objects", "1"]
+    cmd += ["--paper-runs", "0", "--out", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(REPO), "TAMP_PROGRESS_INTERVAL": "0.2"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert proc.stderr is not None
+    deadline = time.monotonic() + 300
+    for line in proc.stderr:  # wait until a scene has finished
+        done = line.split(" runs ")[0].removeprefix("bench: ").split("/")[0]
+        if (done.isdigit() and int(done) >= 1) or time.monotonic() > deadline:
+            break
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True
+    with (out / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert 1 <= len(rows) < 4, len(rows)

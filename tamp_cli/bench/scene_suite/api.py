@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp_cli.atomic import write_json, write_text
-from tamp_cli.bench.execute import StopFlag, stop_on_sigint
+from tamp_cli.bench.execute import StopFlag, ignore_sigint, stop_on_sigint
 from tamp_cli.bench.outputs import check_writable
 from tamp_cli.bench.scene_suite.execute import run_jobs
 from tamp_cli.bench.scene_suite.spec import SceneBenchConfig, SceneJob, SceneRecord
@@ -100,8 +100,19 @@ def run_scene_bench(
         on_start(len(jobs))
     t0 = time.perf_counter()
     flag = StopFlag()
+    finished: list[SceneRecord] = []
+
+    def record(r: SceneRecord) -> None:
+        finished.append(r)
+        if on_record is not None:
+            on_record(r)
+
     with stop_on_sigint(flag):
-        records = run_jobs(jobs, workers=config.workers, scheduler=config.scheduler, stop=flag, on_record=on_record)
+        try:
+            records = run_jobs(jobs, workers=config.workers, scheduler=config.scheduler, stop=flag, on_record=record)
+        except KeyboardInterrupt:  # a second Ctrl-C (GNU timeout -s INT sends two): keep what finished
+            order = {job.key: i for i, job in enumerate(jobs)}
+            records = sorted(finished, key=lambda r: order[r.key])
     meta = {
         "seed": config.seed,
         "generated": config.generate,
@@ -118,11 +129,12 @@ def run_scene_bench(
         "versions": _versions(),
     }
     summary = summarize_scenes(records, meta)
-    write_text(out / "results.csv", records_to_csv(records))
-    write_json(out / "summary.json", summary)
-    from tamp_cli.report_html import write_scenes_html
+    with ignore_sigint():  # the finished rows get written, whatever Ctrl-Cs follow
+        write_text(out / "results.csv", records_to_csv(records))
+        write_json(out / "summary.json", summary)
+        from tamp_cli.report_html import write_scenes_html
 
-    write_scenes_html(out / "report.html", summary, records)
+        write_scenes_html(out / "report.html", summary, records)
     return SceneBenchResult(records, summary, out, len(jobs), flag.is_set())
 
 
