@@ -7,7 +7,8 @@ per-pair filters (``setCollisionFilterPair``) for every pair that the world's al
 contact of an exempt pair that Bullet still reports after a filter change.
 
 In physics mode every pair collides except the robot model's exempt self pairs and the fixed base
-versus obstacles (a fixed base cannot be pushed): the ACM's other entries are for checkers, not physics.
+versus static obstacles (its mount: neither can move): the ACM's other entries are for checkers, not
+physics. Movable objects do meet the base, or a can that falls onto it would sink through it.
 """
 
 from __future__ import annotations
@@ -77,7 +78,10 @@ class CollisionFilters:
             for link in _links(body, c):
                 if self._physics:
                     # Objects rest on the table and on each other; a held object sits between the fingers.
-                    masks[(body, link)] = (GROUP_OBSTACLE, GROUP_ROBOT | GROUP_OBSTACLE | GROUP_HELD)
+                    # What can move also meets the fixed base (it would fall through it otherwise); the
+                    # static bodies the base is mounted on do not.
+                    base = GROUP_BASE if w.name_of(body) in w.movable else 0
+                    masks[(body, link)] = (GROUP_OBSTACLE, GROUP_ROBOT | GROUP_OBSTACLE | GROUP_HELD | base)
                 elif body == held:
                     masks[(body, link)] = (GROUP_HELD, GROUP_ROBOT | GROUP_OBSTACLE | GROUP_BASE)
                 else:

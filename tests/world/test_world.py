@@ -146,3 +146,24 @@ def test_object_pose_is_the_urdf_frame_even_with_an_inertial_offset() -> None:
         assert w.object_pose("duck")[0] == pytest.approx((0.5, 0.5, 0.1))
         w.set_object_pose("duck", (0.4, 0.4, 0.2), (0.0, 0.0, 0.0, 1.0))
         assert w.object_pose("duck")[0] == pytest.approx((0.4, 0.4, 0.2))
+
+
+def test_in_physics_an_object_cannot_fall_through_the_fixed_base(world: World) -> None:
+    """An object that falls or rolls onto the robot's base is stopped by it (seen in a generated scene: a
+    cylinder that fell off the table sank 43 mm into ``panda_link0``)."""
+    aabb_lo, aabb_hi = pybullet.getAABB(world.robot, -1, physicsClientId=world.client)
+    # behind the first arm link, above the base's back
+    above = ((aabb_lo[0] + aabb_hi[0]) / 2 - 0.08, (aabb_lo[1] + aabb_hi[1]) / 2, aabb_hi[2] + 0.05)
+    world.set_object_pose("mug", above, (0.0, 0.0, 0.0, 1.0))
+    mug = world.body_id("mug")
+    with world.physics_mode():
+        pybullet.setGravity(0, 0, -9.81, physicsClientId=world.client)
+        deepest = 0.0
+        for _ in range(240):
+            pybullet.stepSimulation(physicsClientId=world.client)
+            for p in pybullet.getClosestPoints(world.robot, mug, 0.0, linkIndexA=-1, physicsClientId=world.client):
+                deepest = max(deepest, -p[8])
+        pybullet.setGravity(0, 0, 0, physicsClientId=world.client)
+    final = pybullet.getClosestPoints(world.robot, mug, 0.0, linkIndexA=-1, physicsClientId=world.client)
+    assert deepest < 5e-3  # the impact's transient, not 60 mm through the base
+    assert max((-p[8] for p in final), default=0.0) < 5e-4  # at rest against it, not inside it
