@@ -10,5 +10,9 @@ import typer
 #: A scenario: a YAML file, or the name of a shipped one (resolved by :func:`tamp_cli.shipped.resolve_scenario`).
 ScenarioArg = Annotated[
     Path,
-    typer.Argument(help="Scenario YAML file, or the name of a shipped one (`tamp scenarios`).", show_default=False),
+    typer.Argument(
+        metavar="SCENARIO",
+        help="Scenario YAML file, or the name of a shipped one (`tamp scenarios`).",
+        show_default=False,
+    ),
 ]

@@ -38,13 +38,17 @@ def bench_command(
         ),
     ] = None,
     suite: Annotated[
-        str, typer.Option("--suite", help="table (fixed start-goal distances), mbm, or scenes (tamp plan on scenes).")
+        str,
+        typer.Option(
+            "--suite", metavar="SUITE", help="table (fixed start-goal distances), mbm, or scenes (tamp plan on scenes)."
+        ),
     ] = "table",
     planner: Annotated[
         list[str] | None,
         typer.Option(
             "--planner",
             "-p",
+            metavar="NAME",
             help="Planner to compare (repeatable; 'all' = the whole registry). Default: birrt, "
             "rrtstar, birrtstar, psbirrt. ompl.RRTConnect always runs as the reference.",
         ),
@@ -54,43 +58,65 @@ def bench_command(
     ] = False,
     param: Annotated[
         list[str] | None,
-        typer.Option("--param", help="Planner parameter PLANNER:NAME=VALUE (repeatable), e.g. rrtstar:range=0.5."),
+        typer.Option(
+            "--param",
+            metavar="PLANNER:NAME=VALUE",
+            help="Planner parameter PLANNER:NAME=VALUE (repeatable), e.g. rrtstar:range=0.5.",
+        ),
     ] = None,
     scenario: Annotated[
         Path | None,
-        typer.Option("--scenario", help="Scene of the table suite: a file or a shipped name (default table_cleaning)."),
+        typer.Option(
+            "--scenario",
+            metavar="FILE",
+            help="Scene of the table suite: a file or a shipped name (default table_cleaning).",
+        ),
     ] = None,
     distances: Annotated[
         str | None,
         typer.Option(
             "--distances",
+            metavar="D,D,...",
             help="Comma-separated start-goal distances [rad] (default: the paper's 3.13-3.35 plus 4, 5, 6).",
         ),
     ] = None,
     trials: Annotated[
         int | None,
         typer.Option(
-            "--trials", min=1, help="Pairs per distance (table, default 100) or runs per problem (mbm, default 1)."
+            "--trials",
+            min=1,
+            metavar="N",
+            help="Pairs per distance (table, default 100) or runs per problem (mbm, default 1).",
         ),
     ] = None,
-    problems: Annotated[int | None, typer.Option("--problems", help="mbm: the first N problems of each set.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Benchmark seed: the same seed gives the same pairs.")] = 0,
+    problems: Annotated[
+        int | None, typer.Option("--problems", metavar="N", help="mbm: the first N problems of each set.")
+    ] = None,
+    seed: Annotated[
+        int, typer.Option("--seed", metavar="N", help="Benchmark seed: the same seed gives the same pairs.")
+    ] = 0,
     max_iter: Annotated[
         int | None,
         typer.Option(
             "--max-iter",
+            metavar="N",
             help="Iteration budget of tamp planners (table default 1000, the paper's; mbm default none; 0 = none).",
         ),
     ] = None,
-    time_limit: Annotated[float, typer.Option("--time-limit", help="Time limit per run [s].")] = 5.0,
-    workers: Annotated[int, typer.Option("--workers", help="Local worker processes.")] = 1,
+    time_limit: Annotated[float, typer.Option("--time-limit", metavar="S", help="Time limit per run [s].")] = 5.0,
+    workers: Annotated[int, typer.Option("--workers", metavar="N", help="Local worker processes.")] = 1,
     scheduler: Annotated[
-        str | None, typer.Option("--scheduler", help="Dask scheduler address (needs the extra tamp[distributed]).")
+        str | None,
+        typer.Option(
+            "--scheduler", metavar="ADDRESS", help="Dask scheduler address (needs the extra tamp[distributed])."
+        ),
     ] = None,
     out: Annotated[
-        Path | None, typer.Option("--out", help="Output folder (default bench-out/<suite>-<timestamp>).")
+        Path | None, typer.Option("--out", metavar="DIR", help="Output folder (default bench-out/<suite>-<timestamp>).")
     ] = None,
-    simplify: Annotated[str, typer.Option("--simplify", help="Path simplification: light or max.")] = "light",
+    simplify: Annotated[
+        str, typer.Option("--simplify", metavar="MODE", help="Path simplification: light or max.")
+    ] = "light",
     check_simplified: Annotated[
         bool, typer.Option("--check-simplified", help="Also re-check simplified paths independently.")
     ] = False,
@@ -99,12 +125,13 @@ def bench_command(
         bool, typer.Option("--force", "-f", help="--out may hold an earlier benchmark: remove its outputs first.")
     ] = False,
     checker: Annotated[
-        str, typer.Option("--checker", help="Collision checker of the planners: bound or pybullet.")
+        str, typer.Option("--checker", metavar="NAME", help="Collision checker of the planners: bound or pybullet.")
     ] = DEFAULT_CHECKER,
     pairs: Annotated[
         str,
         typer.Option(
             "--pairs",
+            metavar="MODE",
             help="table: nontrivial (the straight start-goal segment collides) or any (the paper's protocol).",
         ),
     ] = "nontrivial",
@@ -112,6 +139,7 @@ def bench_command(
         str,
         typer.Option(
             "--endpoints",
+            metavar="MODE",
             help="table: over-table (the hand over the work area between bins and objects) or anywhere.",
         ),
     ] = "over-table",
@@ -119,6 +147,7 @@ def bench_command(
         str | None,
         typer.Option(
             "--held",
+            metavar="NAME",
             help="table: object the arm holds (default tray1 in the default scene, none with --scenario).",
             show_default=False,
         ),
@@ -132,14 +161,18 @@ def bench_command(
         ),
     ] = False,
     generate: Annotated[
-        int | None, typer.Option("--generate", help="scenes: generate N scenes (seed --seed) instead of a PATH.")
+        int | None,
+        typer.Option("--generate", metavar="N", help="scenes: generate N scenes (seed --seed) instead of a PATH."),
     ] = None,
     objects: Annotated[
-        str, typer.Option("--objects", help="scenes: objects per generated scene, N or MIN-MAX.")
+        str, typer.Option("--objects", metavar="N|MIN-MAX", help="scenes: objects per generated scene, N or MIN-MAX.")
     ] = "1-8",
-    max_replans: Annotated[int, typer.Option("--max-replans", min=0, help="scenes: as tamp plan --max-replans.")] = 5,
+    max_replans: Annotated[
+        int, typer.Option("--max-replans", min=0, metavar="N", help="scenes: as tamp plan --max-replans.")
+    ] = 5,
     paper_runs: Annotated[
-        int, typer.Option("--paper-runs", min=0, help="scenes: runs of the paper scene, the time reference.")
+        int,
+        typer.Option("--paper-runs", min=0, metavar="N", help="scenes: runs of the paper scene, the time reference."),
     ] = 3,
 ) -> None:
     """Benchmark planners: Table I of the source paper (path length, successful paths) and more.

@@ -34,15 +34,23 @@ def plan_command(
     scenario: ScenarioArg,
     planner: Annotated[
         str | None,
-        typer.Option("--planner", "-p", help="Motion planner (see `tamp planners`); default: the scenario's."),
+        typer.Option(
+            "--planner", "-p", metavar="NAME", help="Motion planner (see `tamp planners`); default: the scenario's."
+        ),
     ] = None,
     time_limit: Annotated[
-        float | None, typer.Option("--time-limit", min=0.001, help="Seconds per motion query; default: the scenario's.")
+        float | None,
+        typer.Option("--time-limit", min=0.001, metavar="S", help="Seconds per motion query; default: the scenario's."),
     ] = None,
-    seed: Annotated[int | None, typer.Option("--seed", min=0, help="Seed of every random generator.")] = None,
-    param: Annotated[list[str] | None, typer.Option("--param", help="Planner setting NAME=VALUE (repeatable).")] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", min=0, metavar="N", help="Seed of every random generator.")
+    ] = None,
+    param: Annotated[
+        list[str] | None, typer.Option("--param", metavar="NAME=VALUE", help="Planner setting NAME=VALUE (repeatable).")
+    ] = None,
     out: Annotated[
-        Path | None, typer.Option("--out", "-o", help="Output folder; default runs/<scenario>-<timestamp>/.")
+        Path | None,
+        typer.Option("--out", "-o", metavar="DIR", help="Output folder; default runs/<scenario>-<timestamp>/."),
     ] = None,
     record: Annotated[
         str | None,
@@ -51,7 +59,7 @@ def plan_command(
         ),
     ] = None,
     max_replans: Annotated[
-        int, typer.Option("--max-replans", min=0, help="Task replans allowed after geometric failures.")
+        int, typer.Option("--max-replans", min=0, metavar="N", help="Task replans allowed after geometric failures.")
     ] = 5,
     task_only: Annotated[bool, typer.Option("--task-only", help="Stop after the task plan (no motion).")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON instead of text.")] = False,
@@ -60,7 +68,9 @@ def plan_command(
     ] = False,
     checker: Annotated[
         str | None,
-        typer.Option("--checker", help="Collision checker of the planners: bound or pybullet (default bound)."),
+        typer.Option(
+            "--checker", metavar="NAME", help="Collision checker of the planners: bound or pybullet (default bound)."
+        ),
     ] = None,
     audit: Annotated[
         bool,

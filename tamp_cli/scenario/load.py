@@ -47,8 +47,8 @@ def load_scenario(path: Path | str) -> Scenario:
     check_scenario(scenario, locate)
     check_start(scenario, locate)
     log.info(
-        "scenario %r: %d objects, %d bins, %d goals", scenario.name, len(scenario.objects), len(scenario.bins),
-        len(scenario.goals.in_bin) + (scenario.goals.clean is not None),
+        "scenario %r: %d object(s), %d bin(s), %d goal(s)", scenario.name, len(scenario.objects),
+        len(scenario.bins), len(scenario.goals.in_bin) + (scenario.goals.clean is not None),
     )  # fmt: skip
     return scenario
 

@@ -23,7 +23,7 @@ PAPER = str(PAPER_SCENARIO)
         (["plan", PAPER, "--time-limit", "nan"], "tamp plan: Invalid value for '--time-limit'"),
         (["plan", PAPER, "--seeed", "3"], "tamp plan: no such option '--seeed'; valid: --audit, --checker"),
         (["plan", PAPER, "--planner"], "tamp plan: Option '--planner' requires an argument"),
-        (["plan"], "tamp plan: Missing argument 'scenario'"),
+        (["plan"], "tamp plan: Missing argument 'SCENARIO'"),
         (["validate", PAPER, "extra"], "tamp validate takes SCENARIO"),
         (["bench", "--trials", "x"], "tamp bench: Invalid value for '--trials'"),
         (["nope"], "No such command 'nope'; valid: plan"),
