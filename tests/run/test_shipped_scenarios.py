@@ -113,6 +113,7 @@ def test_success_writes_every_output(plan_run: PlanRunner, path: Path) -> None:
         "problem": "problem.pddl",
         "trajectory": "trajectory.json",
         "final_png": "final.png",
+        "report_html": "report.html",
     }
     if load_scenario(path).goals.clean is not None:
         files["coverage_png"] = "coverage.png"
@@ -120,7 +121,8 @@ def test_success_writes_every_output(plan_run: PlanRunner, path: Path) -> None:
     problem = PDDLReader().parse_problem(str(run.out / "domain.pddl"), str(run.out / "problem.pddl"))
     assert problem.actions
     with Image.open(run.out / "final.png") as image:
-        assert (image.format, image.size) == ("PNG", (960, 720))
+        # The 960x720 render with its caption band below (scenario, status, goals).
+        assert (image.format, image.width) == ("PNG", 960) and image.height > 720
         image.load()  # decodes every pixel: a truncated file raises here
     assert (run.out / "final.png").stat().st_size > 10_000  # a rendered scene, not a blank frame
     if "coverage_png" in files:
