@@ -1,9 +1,9 @@
 """PNG plots of a benchmark (matplotlib, Agg backend): success and path length per group, and the
 distribution of planning times per planner.
 
-* Distances (table suite) are a numeric axis: each planner's points are offset sideways by a small
-  amount and carry their own marker, so equal values never hide one another. MotionBenchMaker sets are
-  categories: grouped bars.
+* Distances (table suite) are drawn evenly spaced in sweep order, as the rows of the paper's table: each
+  planner's points are offset sideways within the distance's slot and carry their own marker, so equal
+  values never hide one another. MotionBenchMaker sets are categories: grouped bars.
 * Success carries its Wilson 95 % interval (:func:`~tamp_cli.bench.intervals.wilson_interval`), path
   length a seeded bootstrap 95 % interval of the mean (:func:`~tamp_cli.bench.intervals.bootstrap_mean_interval`).
 * Every figure names the number of runs, the time limit and the seed; the legend sits outside the axes.
@@ -91,21 +91,17 @@ def _cells(records: Sequence[RunRecord]) -> dict[tuple[str, str], list[RunRecord
 
 
 class _Layout:
-    """Where each planner's value for each group is drawn: dodged points on a numeric axis, or bars."""
+    """Where each planner's value for each group is drawn: the groups evenly spaced in sweep order (the
+    table suite's distances are unevenly spaced, 3.13 ... 3.75 then 4, 5, 6), each planner shifted
+    sideways within its group; points joined by lines for distances, bars for sets."""
 
     def __init__(self, groups: list[str], planners: Sequence[str]) -> None:
         self.groups, self.planners = groups, list(planners)
         self.numeric = _is_numeric(groups)
         k = max(1, len(self.planners))
-        if self.numeric:
-            values = [float(g) for g in groups]
-            gaps = np.diff(sorted(values))
-            span = float(min(gaps)) if len(gaps) else 1.0
-            self.centers = values
-            self.step = 0.5 * span / k  # the points of one group span half the gap to the next
-        else:
-            self.centers = [float(i) for i in range(len(groups))]
-            self.step = 0.8 / k  # the bars of one group fill 80 % of its slot
+        self.centers = [float(i) for i in range(len(groups))]
+        # The points of one distance span half the slot; the bars of one set fill 80 % of it.
+        self.step = (0.5 if self.numeric else 0.8) / k
         self.width = self.step
 
     def xs(self, planner_index: int) -> list[float]:
@@ -117,6 +113,7 @@ class _Layout:
             ax.set_xticks(self.centers, self.groups, rotation=20, ha="right")
         else:
             ax.set_xticks(self.centers, self.groups)
+            ax.set_xlim(-0.5, len(self.groups) - 0.5)
         ax.set_xlabel(xlabel)
         ax.grid(True, axis="y", alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False)
@@ -161,11 +158,11 @@ def write_plots(
     plt = pyplot()
     groups = list(group_order(records))
     layout = _Layout(groups, planners)
-    xlabel = "start-goal distance [rad]" if layout.numeric else "problem set"
+    xlabel = "start-goal distance [rad] (evenly spaced)" if layout.numeric else "problem set"
     colors = planner_colors(len(planners))
     cells = _cells(records)
     note = figure_note(summary, records)
-    width = 8.0 if layout.numeric else max(8.0, 0.35 * len(groups) * len(planners) + 3.0)
+    width = max(8.0, (0.12 if layout.numeric else 0.35) * len(groups) * len(planners) + 3.0)
     written = []
 
     fig, ax = plt.subplots(figsize=(width, 4.8))
