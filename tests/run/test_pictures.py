@@ -160,3 +160,25 @@ def test_report_html_escapes_what_it_shows(tmp_path: Path) -> None:
     assert "<script>" not in page and "&lt;script&gt;alert(1)&lt;/script&gt;" in page
     assert "&lt;b&gt;file&lt;/b&gt;.yaml" in page
     assert all(f"<code>{g}</code>" in page for g in goal_names(scenario))
+
+
+def test_the_objects_a_failure_names() -> None:
+    from tamp_cli.run.pictures import failed_objects
+
+    scenario = load_scenario(PAPER_SCENARIO)
+    report = RunReport(scenario.name, "", 0, {"planner": "psbirrt"})
+    report.status = RunStatus.FAILED
+    report.failure = {"step": "place(tray2, bin1, l_gripper)", "action": "place", "cause": "diverged:missed_bin"}
+    assert failed_objects(report, scenario) == ["tray2"]
+    report.failure = {"step": "", "action": "goal", "cause": "clean"}
+    report.goals = [
+        {"goal": "in_bin(mug, bin1)", "passed": False, "left_on_table": []},
+        {"goal": "in_bin(tray1, bin1)", "passed": True, "left_on_table": []},
+        {"goal": "clean(table1)", "passed": False, "left_on_table": ["tray2", "mug"]},
+    ]
+    assert failed_objects(report, scenario) == ["mug", "tray2"]  # the table is not an object to ring
+    report.failure = {"step": "home", "action": "home", "cause": "motion"}
+    report.goals = []
+    assert failed_objects(report, scenario) == []
+    report.status = RunStatus.SUCCESS
+    assert failed_objects(report, scenario) == []
