@@ -130,7 +130,8 @@ def test_report_html_shows_every_goal_step_and_picture(paper: PlanRun) -> None:
     assert 'id="status">success<' in page
     for goal in report["goals"]:
         assert f"<code>{goal['goal']}</code>" in page
-    steps = page[page.index('id="steps"') :]
+    start = page.index('id="steps"')
+    steps = page[start : page.index("</table>", start)]
     for action in report["actions"]:
         assert f"<code>{action['action']}</code>" in steps
     assert steps.count("<tr>") == len(report["actions"]) + 1
@@ -138,6 +139,9 @@ def test_report_html_shows_every_goal_step_and_picture(paper: PlanRun) -> None:
     assert [p.shape[:2] for p in pictures] == [
         iio.imread(paper.out / n).shape[:2] for n in ("final.png", "coverage.png")
     ]
+    segments = page[page.index('id="segments"') :]
+    executed = [(a["action"], g["label"]) for a in report["actions"] for g in a["segments"]]
+    assert executed and all(f"<td><code>{a}</code></td><td>{g}</td>" in segments for a, g in executed)
     assert f"{report['audit']['n_states']} executed physics states replayed" in page
     assert 'id="contacts"' in page and 'src="http' not in page  # self-contained
 
