@@ -18,6 +18,7 @@ import numpy as np
 import pybullet
 from numpy.typing import NDArray
 
+from tamp_cli.geometry import Vec3
 from tamp_cli.motion.context import FailureKind, MotionContext, MotionFailure, Stage, motion_failure_from
 from tamp_cli.motion.grasps import (
     FINGER_CLEARANCE_M,
@@ -32,7 +33,7 @@ from tamp_cli.motion.recovery import recover
 from tamp_cli.motion.result import ActionMotion
 from tamp_cli.motion.scene import PANDA_REACH_M, SceneInfo, limit_margin, resting_on, shoulder, support_below
 from tamp_cli.motion.trajectory import Segment, SegmentKind
-from tamp_cli.world.acm import Scope, gripper_touch, held_touch
+from tamp_cli.world.acm import Allowance, Scope, gripper_touch, held_touch
 from tamp_cli.world.ik import IKStatus
 
 FloatArray = NDArray[np.float64]
@@ -136,12 +137,11 @@ class PickPrimitive:
                 tried[f"pre-grasp IK {pre.status.value}" + _pair(pre.colliding_pair)] += 1
                 _count_blocker(w.movable, blockers, pre.colliding_pair, obj)
                 continue
-            with ctx.allowing(grip):
-                approach = ctx.line(index, "approach", pre.q, [above, grasp.position_m], grasp.quat_xyzw)
-            if not approach.ok or approach.path is None:
+            approach_path = self._approach(index, pre.q, q_ik, above, grasp, grip)
+            if approach_path is None:
                 tried["approach line"] += 1
                 continue
-            q_grasp = approach.path[-1]
+            pre_q, q_grasp = approach_path[0], approach_path[-1]
             with w.preserved():
                 w.set_joints(q_grasp)
                 w.attach(obj)
@@ -158,7 +158,7 @@ class PickPrimitive:
                 rejected_by_then += 1
                 continue
             w.set_joints(q0)
-            move = ctx.free(index, "move to pre-grasp", q0, pre.q)
+            move = ctx.free(index, "move to pre-grasp", q0, pre_q)
             if not move.ok or move.path is None:
                 if move.status in (MotionStatus.TIMEOUT, MotionStatus.APPROXIMATE, MotionStatus.FAILED_CHECK):
                     tried[f"move {move.status.value}"] += 1
@@ -174,7 +174,7 @@ class PickPrimitive:
             segments = [
                 *prefix,
                 Segment(index, action, "move to pre-grasp", SegmentKind.FREE, move.path),
-                Segment(index, action, "approach", SegmentKind.CARTESIAN, approach.path, obj, (grip,)),
+                Segment(index, action, "approach", SegmentKind.CARTESIAN, approach_path, obj, (grip,)),
                 Segment(index, action, "grasp", SegmentKind.CLOSE, q_grasp[None, :], obj, (grip,)),
                 Segment(index, action, "lift", SegmentKind.CARTESIAN, lift.path, obj, (leave,), 0.0),
             ]
@@ -189,6 +189,36 @@ class PickPrimitive:
                 then_stage,
             )
         return PickResult(ActionMotion(failure=failure))
+
+    def _approach(
+        self, index: int, q_pre: FloatArray, q_grasp: FloatArray, above: Vec3, grasp: Grasp, grip: Allowance
+    ) -> FloatArray | None:
+        """The straight approach from above the grasp down to it [rad], or None.
+
+        Followed down from the pre-grasp solution first. Both key poses' IK is seeded from where the arm
+        happens to be, and after a history of moves that can be a branch on which the line meets a joint
+        limit half-way (an object behind the base, the elbow folded). Then the line is followed up from a
+        grasp solution and reversed (and verified again, as a path is verified with its waypoints in order):
+        from the grasp's own solution, then from one seeded at the home posture turned towards the object,
+        which does not depend on the history."""
+        ctx = self.ctx
+        with ctx.allowing(grip):
+            down = ctx.line(index, "approach", q_pre, [above, grasp.position_m], grasp.quat_xyzw)
+            if down.ok and down.path is not None:
+                return down.path
+            starts = [q_grasp]
+            aimed = ctx.ik(grasp.position_m, grasp.quat_xyzw, ctx.world.joints(), aimed_first=True)
+            if aimed.q is not None and not np.allclose(aimed.q, q_grasp, atol=1e-3):
+                starts.append(aimed.q)
+            for q_start in starts:
+                up = ctx.line(index, "approach (followed up)", q_start, [grasp.position_m, above], grasp.quat_xyzw)
+                if not up.ok or up.path is None:
+                    continue
+                path = up.path[::-1].copy()
+                ok, _ = ctx.recheck(path)
+                if ok and ctx.checker.is_valid(path[0]):
+                    return path
+        return None
 
     # --------------------------------------------------------------------------------- messages
     def _no_candidate(self, action: str, obj: str, lane_hits: Counter[int]) -> MotionFailure:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tamp_cli.motion.context import FailureKind
@@ -65,3 +66,56 @@ def test_without_the_posture_search_the_same_pick_calls_the_object_unreachable(r
     motion = rig.actions.pick(0, "pick(flat)", "flat", destination="bin2")
     assert motion.failure is not None and motion.failure.kind is FailureKind.UNREACHABLE
     assert "panda_link5 vs bin2" in motion.failure.message
+
+
+BEHIND_THE_BASE = """\
+schema: 1
+name: behind_the_base
+description: a box 32 cm behind the robot's base, picked after a history of moves
+robot:
+  model: franka_panda
+  base_pose: {position_m: [-0.431, -0.208, 0.659], quat_xyzw: [0.0, 0.0, 0.7817704, 0.6235663]}
+table:
+  name: table1
+  size_m: [1.1, 1.31, 0.054]
+  pose: {position_m: [0.0, 0.0, 0.659]}
+bins:
+- name: bin2
+  size_m: [0.188, 0.164, 0.112]
+  wall_thickness_m: 0.01
+  pose: {position_m: [0.155, -0.305, 0.659], quat_xyzw: [0.0, 0.0, -0.3150411, 0.949078]}
+objects:
+- name: box
+  shape: {kind: box, size_m: [0.104, 0.053, 0.049]}
+  pose: {position_m: [-0.409, -0.532, 0.659], quat_xyzw: [0.0, 0.0, -0.7389429, 0.6737681]}
+  mass_kg: 0.162
+tools:
+  sponge:
+    size_m: [0.096, 0.048, 0.027]
+    pose: {position_m: [-0.236, -0.473, 0.659], quat_xyzw: [0.0, 0.0, 0.0474821, 0.9988721]}
+goals:
+  in_bin: {box: bin2}
+"""
+#: Where the arm stood after releasing another object into bin2 (scene 103 of ``tamp generate --seed 0``).
+AFTER_A_RELEASE_Q = [-0.7156, 0.2235, -1.2027, -2.053, 0.2451, 2.121, -0.0579]
+
+
+def test_an_approach_that_meets_a_joint_limit_from_the_history_is_found_from_a_fresh_posture(
+    tmp_path: Path,
+) -> None:
+    # Seeded from where the arm stood, both grasps' pre-grasp and grasp solutions lie on branches whose
+    # straight line down meets joint 4's limit half-way (IK no_convergence at waypoint 5 or 6).
+    path = tmp_path / "behind_the_base.yaml"
+    path.write_text(BEHIND_THE_BASE, encoding="utf-8")
+    rig = Rig(load_scenario(path))
+    try:
+        rig.world.set_joints(np.array(AFTER_A_RELEASE_Q))
+        motion = rig.actions.pick(0, "pick(box)", "box", destination="bin2")
+        assert motion.ok, motion.failure
+        approach = next(s for s in motion.segments if s.label == "approach")
+        move = next(s for s in motion.segments if s.label == "move to pre-grasp")
+        assert np.allclose(move.end, approach.start)  # the free move ends where the line starts
+        assert rig.ctx.verifier.verdict_of(approach.path) is not None  # the reversed line was verified
+        assert any(r.label == "approach (followed up)" and r.status == "solved" for r in rig.ctx.records)
+    finally:
+        rig.close()
