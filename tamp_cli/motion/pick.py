@@ -35,6 +35,7 @@ from tamp_cli.motion.scene import PANDA_REACH_M, SceneInfo, limit_margin, restin
 from tamp_cli.motion.trajectory import Segment, SegmentKind
 from tamp_cli.world.acm import Allowance, Scope, gripper_touch, held_touch
 from tamp_cli.world.ik import IKStatus
+from tamp_cli.world.world import World
 
 FloatArray = NDArray[np.float64]
 
@@ -113,6 +114,7 @@ class PickPrimitive:
         q0 = w.joints()
         tried: Counter[str] = Counter()
         blockers: Counter[str] = Counter()
+        static: Counter[str] = Counter()  # fixed bodies (bins, the table) the arm ran into
         grip = gripper_touch(obj, f"{action}/approach, grasp", f"the fingers close around {obj}", Scope.PRIMITIVE)
         leave = held_touch(obj, support, f"{action}/lift", f"{obj} is lifted off {support}")
         solved: list[tuple[tuple[int, float], Grasp, FloatArray]] = []
@@ -121,7 +123,7 @@ class PickPrimitive:
                 ik = ctx.ik(grasp.position_m, grasp.quat_xyzw, q0)
             if ik.status is not IKStatus.OK or ik.q is None:
                 tried[f"grasp IK {ik.status.value}" + _pair(ik.colliding_pair)] += 1
-                _count_blocker(w.movable, blockers, ik.colliding_pair, obj)
+                _count_blocker(w, blockers, ik.colliding_pair, obj, static)
                 continue
             # Across grasps first; then the configuration furthest from the joint limits: a wrist at its
             # limit cannot follow the straight lines that come next (approach, lift, strokes).
@@ -135,7 +137,7 @@ class PickPrimitive:
             pre = ctx.ik(above, grasp.quat_xyzw, q_ik)
             if pre.status is not IKStatus.OK or pre.q is None:
                 tried[f"pre-grasp IK {pre.status.value}" + _pair(pre.colliding_pair)] += 1
-                _count_blocker(w.movable, blockers, pre.colliding_pair, obj)
+                _count_blocker(w, blockers, pre.colliding_pair, obj, static)
                 continue
             approach_path = self._approach(index, pre.q, q_ik, above, grasp, grip)
             if approach_path is None:
@@ -179,7 +181,7 @@ class PickPrimitive:
                 Segment(index, action, "lift", SegmentKind.CARTESIAN, lift.path, obj, (leave,), 0.0),
             ]
             return PickResult(ActionMotion(segments), grasp)
-        failure = self._exhausted(action, obj, grasps, tried, blockers)
+        failure = self._exhausted(action, obj, grasps, tried, blockers, static)
         if rejected_by_then:  # grasps could be taken, but none lets the next step happen: that step fails
             summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())
             failure = MotionFailure(
@@ -251,6 +253,7 @@ class PickPrimitive:
         grasps: list[Grasp],
         tried: Counter[str],
         blockers: Counter[str],
+        static: Counter[str],
     ) -> MotionFailure:
         summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())
         n_tried = min(len(grasps), self.ctx.settings.max_candidates)
@@ -261,6 +264,14 @@ class PickPrimitive:
                 f"({n_tried} grasps tried: {summary})"
             )
             return MotionFailure(FailureKind.BLOCKED, message, in_the_way, Stage.GRASP)
+        if static and sum(static.values()) >= sum(tried.values()):
+            # Every grasp reached, but put the arm into a fixed body: not reach, and no object to move away.
+            names = ", ".join(b for b, _ in static.most_common())
+            message = (
+                f"{action}: {obj!r} cannot be grasped from above where it stands: every grasp puts the arm into "
+                f"{names} ({n_tried} grasps tried: {summary})"
+            )
+            return MotionFailure(FailureKind.UNREACHABLE, message, [], Stage.GRASP)
         reach = float(np.linalg.norm(np.subtract(shoulder(self.ctx.world), grasps[0].position_m)))
         message = (
             f"{action}: {obj!r} is unreachable: no grasp among {n_tried} tried works ({summary}); "
@@ -273,9 +284,14 @@ def _pair(pair: tuple[str, str] | None) -> str:
     return f" ({pair[0]} vs {pair[1]})" if pair else ""
 
 
-def _count_blocker(movable: set[str], blockers: Counter[str], pair: tuple[str, str] | None, obj: str) -> None:
+def _count_blocker(
+    w: World, blockers: Counter[str], pair: tuple[str, str] | None, obj: str, static: Counter[str]
+) -> None:
+    """Count the movable bodies of a colliding pair into ``blockers``, the fixed ones (not the robot, the
+    object or the floor) into ``static``."""
     if pair is None:
         return
-    for name in pair:
-        if name in movable and name != obj:
-            blockers[name] += 1
+    movable = [n for n in pair if n in w.movable and n != obj]
+    blockers.update(movable)
+    if not movable:
+        static.update(n for n in pair if n in w.body_names and n not in w.movable and n != "floor")

@@ -119,3 +119,18 @@ def test_an_approach_that_meets_a_joint_limit_from_the_history_is_found_from_a_f
         assert any(r.label == "approach (followed up)" and r.status == "solved" for r in rig.ctx.records)
     finally:
         rig.close()
+
+
+def test_a_grasp_that_only_a_bin_wall_prevents_is_not_called_out_of_reach() -> None:
+    # The held-out scene's sponge stands 8 cm from right_bin's wall across its 5 cm side, the only side the
+    # gripper takes: the 20 cm hand ends in the wall whichever way it closes. That is not reach.
+    heldout = Path(__file__).parents[1] / "data" / "heldout" / "rotated_two_bins.yaml"
+    rig = Rig(load_scenario(heldout))
+    try:
+        motion = rig.actions.pick(0, "pick(sponge)", "sponge")
+        assert motion.failure is not None and motion.failure.kind is FailureKind.UNREACHABLE
+        message = motion.failure.message
+        assert "every grasp puts the arm into right_bin" in message, message
+        assert "unreachable" not in message and "reaches about" not in message
+    finally:
+        rig.close()
