@@ -43,6 +43,8 @@ PAD_HALF_WIDTH_M = 0.0115
 FINGERTIP_BELOW_TCP_M = 0.008
 #: Lowest the tool centre may go above the supporting surface [m] (fingertips reach 7 mm below it).
 MIN_HEIGHT_ABOVE_SUPPORT_M = 0.012
+#: Turns of a box's across grasps off its axes [rad], tried after the axis-aligned grasps.
+TURNED_GRASP_RAD = (math.radians(30.0), math.radians(-30.0))
 #: Kinds of objects whose walls a rim grasp may take (hollow containers).
 RIM_KINDS = frozenset({"urdf"})
 
@@ -139,6 +141,8 @@ def grasp_candidates(
                     label = f"across {math.degrees(k * math.pi / n_axes):.0f} deg" + (" flipped" if flip else "")
                     across.append(Grasp((cx, cy, z), top_down_quat(closing), d, width, "across", label))
     across.sort(key=lambda g: g.width_m)
+    if kind == "box":
+        across += _turned_grasps(probe, (pos[0], pos[1], z), yaw, limit)
     if kind not in RIM_KINDS:
         return across
     # Rim grasps: straddle one wall, the tool just inside the declared bounding box's edge.
@@ -159,6 +163,28 @@ def grasp_candidates(
                     label = f"rim side {side} inset {inset * 1000:.0f} mm" + (" flipped" if flip else "")
                     rim.append(Grasp(p, top_down_quat(closing), d, width, "rim", label))
     return across + rim
+
+
+def _turned_grasps(probe: _Probe, tcp: Vec3, yaw: float, limit: float) -> list[Grasp]:
+    """Across grasps of a box through its centre, the closing line turned off its axes by
+    :data:`TURNED_GRASP_RAD` (the pads close on two parallel faces at that angle and turn the box square).
+
+    The hand reaches about 10 cm to either side of the fingers along the closing direction. Next to a bin
+    wall, every grasp along a box's axes can end the hand in the wall while a turned one clears it (a
+    sponge whose long side faces a bin, 8 cm away). Ranked after the axis-aligned ones."""
+    grasps: list[Grasp] = []
+    for k in range(2):
+        for turn in TURNED_GRASP_RAD:
+            for flip in (0.0, math.pi):
+                closing = yaw + k * math.pi / 2 + turn + flip
+                d = (math.cos(closing), math.sin(closing))
+                width = probe.width(tcp, d)
+                if width is not None and width <= limit:
+                    label = f"across {math.degrees(k * math.pi / 2):.0f} deg turned {math.degrees(turn):+.0f}" + (
+                        " flipped" if flip else ""
+                    )
+                    grasps.append(Grasp(tcp, top_down_quat(closing), d, width, "turned", label))
+    return grasps
 
 
 def pad_lane_points(tcp: Vec3, closing: tuple[float, float]) -> list[tuple[float, float]]:

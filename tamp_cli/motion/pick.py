@@ -117,70 +117,72 @@ class PickPrimitive:
         static: Counter[str] = Counter()  # fixed bodies (bins, the table) the arm ran into
         grip = gripper_touch(obj, f"{action}/approach, grasp", f"the fingers close around {obj}", Scope.PRIMITIVE)
         leave = held_touch(obj, support, f"{action}/lift", f"{obj} is lifted off {support}")
-        solved: list[tuple[tuple[int, float], Grasp, FloatArray]] = []
-        for grasp in grasps[: ctx.settings.max_candidates]:
-            with ctx.allowing(grip):
-                ik = ctx.ik(grasp.position_m, grasp.quat_xyzw, q0)
-            if ik.status is not IKStatus.OK or ik.q is None:
-                tried[f"grasp IK {ik.status.value}" + _pair(ik.colliding_pair)] += 1
-                _count_blocker(w, blockers, ik.colliding_pair, obj, static)
-                continue
-            # Across grasps first; then the configuration furthest from the joint limits: a wrist at its
-            # limit cannot follow the straight lines that come next (approach, lift, strokes).
-            rank = (0 if grasp.family == "across" else 1, -limit_margin(ik.q, ctx.checker.lower, ctx.checker.upper))
-            solved.append((rank, grasp, ik.q))
-        solved.sort(key=lambda item: item[0])
         timeouts = rejected_by_then = 0
-        for _, grasp, q_ik in solved:
-            w.set_joints(q0)
-            above = (grasp.position_m[0], grasp.position_m[1], grasp.position_m[2] + APPROACH_HEIGHT_M)
-            pre = ctx.ik(above, grasp.quat_xyzw, q_ik)
-            if pre.status is not IKStatus.OK or pre.q is None:
-                tried[f"pre-grasp IK {pre.status.value}" + _pair(pre.colliding_pair)] += 1
-                _count_blocker(w, blockers, pre.colliding_pair, obj, static)
-                continue
-            approach_path = self._approach(index, pre.q, q_ik, above, grasp, grip)
-            if approach_path is None:
-                tried["approach line"] += 1
-                continue
-            pre_q, q_grasp = approach_path[0], approach_path[-1]
-            with w.preserved():
+        # Turned grasps (boxes) are solved only when no grasp along the axes works: they cost IK time.
+        for tier in _tiers(grasps[: ctx.settings.max_candidates]):
+            solved: list[tuple[tuple[int, float], Grasp, FloatArray]] = []
+            for grasp in tier:
+                with ctx.allowing(grip):
+                    ik = ctx.ik(grasp.position_m, grasp.quat_xyzw, q0)
+                if ik.status is not IKStatus.OK or ik.q is None:
+                    tried[f"grasp IK {ik.status.value}" + _pair(ik.colliding_pair)] += 1
+                    _count_blocker(w, blockers, ik.colliding_pair, obj, static)
+                    continue
+                # Across grasps first; then the configuration furthest from the joint limits: a wrist at its
+                # limit cannot follow the straight lines that come next (approach, lift, strokes).
+                rank = (0 if grasp.family == "across" else 1, -limit_margin(ik.q, ctx.checker.lower, ctx.checker.upper))
+                solved.append((rank, grasp, ik.q))
+            solved.sort(key=lambda item: item[0])
+            for _, grasp, q_ik in solved:
+                w.set_joints(q0)
+                above = (grasp.position_m[0], grasp.position_m[1], grasp.position_m[2] + APPROACH_HEIGHT_M)
+                pre = ctx.ik(above, grasp.quat_xyzw, q_ik)
+                if pre.status is not IKStatus.OK or pre.q is None:
+                    tried[f"pre-grasp IK {pre.status.value}" + _pair(pre.colliding_pair)] += 1
+                    _count_blocker(w, blockers, pre.colliding_pair, obj, static)
+                    continue
+                approach_path = self._approach(index, pre.q, q_ik, above, grasp, grip)
+                if approach_path is None:
+                    tried["approach line"] += 1
+                    continue
+                pre_q, q_grasp = approach_path[0], approach_path[-1]
+                with w.preserved():
+                    w.set_joints(q_grasp)
+                    w.attach(obj)
+                    lifted = (grasp.position_m[0], grasp.position_m[1], grasp.position_m[2] + LIFT_HEIGHT_M)
+                    with ctx.allowing(leave):
+                        lift = ctx.line(index, "lift", q_grasp, [grasp.position_m, lifted], grasp.quat_xyzw)
+                    if not lift.ok or lift.path is None:
+                        tried["lift line"] += 1
+                        continue
+                    w.set_joints(lift.path[-1])
+                    why_not = then(grasp, lift.path[-1]) if then is not None else None
+                if why_not is not None:
+                    tried[why_not] += 1
+                    rejected_by_then += 1
+                    continue
+                w.set_joints(q0)
+                move = ctx.free(index, "move to pre-grasp", q0, pre_q)
+                if not move.ok or move.path is None:
+                    if move.status in (MotionStatus.TIMEOUT, MotionStatus.APPROXIMATE, MotionStatus.FAILED_CHECK):
+                        tried[f"move {move.status.value}"] += 1
+                        timeouts += 1
+                        if timeouts < MAX_MOVE_TIMEOUTS:
+                            continue
+                    failure = motion_failure_from(move, f"{action}: moving to {obj!r}")
+                    failure.stage = Stage.APPROACH
+                    return PickResult(ActionMotion(failure=failure))
                 w.set_joints(q_grasp)
                 w.attach(obj)
-                lifted = (grasp.position_m[0], grasp.position_m[1], grasp.position_m[2] + LIFT_HEIGHT_M)
-                with ctx.allowing(leave):
-                    lift = ctx.line(index, "lift", q_grasp, [grasp.position_m, lifted], grasp.quat_xyzw)
-                if not lift.ok or lift.path is None:
-                    tried["lift line"] += 1
-                    continue
                 w.set_joints(lift.path[-1])
-                why_not = then(grasp, lift.path[-1]) if then is not None else None
-            if why_not is not None:
-                tried[why_not] += 1
-                rejected_by_then += 1
-                continue
-            w.set_joints(q0)
-            move = ctx.free(index, "move to pre-grasp", q0, pre_q)
-            if not move.ok or move.path is None:
-                if move.status in (MotionStatus.TIMEOUT, MotionStatus.APPROXIMATE, MotionStatus.FAILED_CHECK):
-                    tried[f"move {move.status.value}"] += 1
-                    timeouts += 1
-                    if timeouts < MAX_MOVE_TIMEOUTS:
-                        continue
-                failure = motion_failure_from(move, f"{action}: moving to {obj!r}")
-                failure.stage = Stage.APPROACH
-                return PickResult(ActionMotion(failure=failure))
-            w.set_joints(q_grasp)
-            w.attach(obj)
-            w.set_joints(lift.path[-1])
-            segments = [
-                *prefix,
-                Segment(index, action, "move to pre-grasp", SegmentKind.FREE, move.path),
-                Segment(index, action, "approach", SegmentKind.CARTESIAN, approach_path, obj, (grip,)),
-                Segment(index, action, "grasp", SegmentKind.CLOSE, q_grasp[None, :], obj, (grip,)),
-                Segment(index, action, "lift", SegmentKind.CARTESIAN, lift.path, obj, (leave,), 0.0),
-            ]
-            return PickResult(ActionMotion(segments), grasp)
+                segments = [
+                    *prefix,
+                    Segment(index, action, "move to pre-grasp", SegmentKind.FREE, move.path),
+                    Segment(index, action, "approach", SegmentKind.CARTESIAN, approach_path, obj, (grip,)),
+                    Segment(index, action, "grasp", SegmentKind.CLOSE, q_grasp[None, :], obj, (grip,)),
+                    Segment(index, action, "lift", SegmentKind.CARTESIAN, lift.path, obj, (leave,), 0.0),
+                ]
+                return PickResult(ActionMotion(segments), grasp)
         failure = self._exhausted(action, obj, grasps, tried, blockers, static)
         if rejected_by_then:  # grasps could be taken, but none lets the next step happen: that step fails
             summary = ", ".join(f"{n}x {why}" for why, n in tried.most_common())
@@ -278,6 +280,12 @@ class PickPrimitive:
             f"it is {reach:.2f} m from the shoulder, the Panda reaches about {PANDA_REACH_M:.2f} m"
         )
         return MotionFailure(FailureKind.UNREACHABLE, message, [], Stage.GRASP)
+
+
+def _tiers(grasps: list[Grasp]) -> list[list[Grasp]]:
+    """The candidates in the order they are solved: every family but the turned grasps, then those."""
+    tiers = [[g for g in grasps if g.family != "turned"], [g for g in grasps if g.family == "turned"]]
+    return [t for t in tiers if t]
 
 
 def _pair(pair: tuple[str, str] | None) -> str:

@@ -67,7 +67,7 @@ def test_the_arm_waiting_above_an_object_does_not_block_its_grasp_rays(make_rig:
     assert ik.status is IKStatus.OK and ik.q is not None
     w.set_joints(ik.q)  # the hand waits right above the sponge, as after putting it down
     assert _candidates(rig, "sponge", ignore=set()) == []  # rays that stop at the arm find nothing to hold
-    assert len(_candidates(rig, "sponge")) == 2
+    assert len([g for g in _candidates(rig, "sponge") if g.family == "across"]) == 2
     motion = rig.actions.pick(0, "pick(sponge)", "sponge")
     assert motion.ok, motion.failure
     assert rig.world.attached is not None and rig.world.attached.name == "sponge"

@@ -121,10 +121,25 @@ def test_an_approach_that_meets_a_joint_limit_from_the_history_is_found_from_a_f
         rig.close()
 
 
-def test_a_grasp_that_only_a_bin_wall_prevents_is_not_called_out_of_reach() -> None:
+def test_a_sponge_whose_axis_grasps_put_the_hand_into_a_bin_wall_is_taken_turned(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     # The held-out scene's sponge stands 8 cm from right_bin's wall across its 5 cm side, the only side the
-    # gripper takes: the 20 cm hand ends in the wall whichever way it closes. That is not reach.
+    # gripper takes along the sponge's axes: the 20 cm hand ends in the wall whichever way it closes. Turned
+    # by 30 degrees, the closing line is 5.8 cm long and the hand clears the wall.
+    from tamp_cli.motion import grasps
+
     heldout = Path(__file__).parents[1] / "data" / "heldout" / "rotated_two_bins.yaml"
+    rig = Rig(load_scenario(heldout))
+    try:
+        result = rig.actions.picker.plan(0, "pick(sponge)", "sponge")
+        assert result.motion.ok, result.motion.failure
+        assert result.grasp is not None and result.grasp.family == "turned", result.grasp
+        assert result.grasp.width_m < 0.068
+    finally:
+        rig.close()
+    # Without the turned grasps: no grasp, and the message says it is the wall, not reach.
+    monkeypatch.setattr(grasps, "TURNED_GRASP_RAD", ())
     rig = Rig(load_scenario(heldout))
     try:
         motion = rig.actions.pick(0, "pick(sponge)", "sponge")
