@@ -1,11 +1,13 @@
 """Grasp candidates for the Panda's parallel gripper, generated from the object's shape and checked by rays.
 
 All grasps are top-down: the tool frame (``panda_grasptarget``) points its z axis down, and the fingers
-close along its y axis. Two families, tried in this order:
+close along its y axis. Three families, tried in this order:
 
 * **across** grasps straddle the whole object along one horizontal axis that is narrower than the open
   gripper (blocks, the mug's body, the sponge). They pass through the object's frame: a cylinder's axis,
   a box's centre. (A grasp of a solid cylinder off its axis lets one finger land on the cylinder.)
+* **turned** grasps of a box close through its centre at 30 degrees off its axes: the hand then points
+  elsewhere, which clears a bin wall beside the box (the pick solves them last).
 * **rim** grasps straddle one wall of an object too wide for the gripper (the trays): the tool sits just
   inside the bounding box's edge and the fingers close across the wall.
 
@@ -58,7 +60,7 @@ class Grasp:
         quat_xyzw: tool orientation in the world.
         closing_dir: unit vector (x, y, 0) along which the fingers close.
         width_m: extent of the object between the pads [m].
-        family: ``across`` or ``rim``.
+        family: ``across``, ``turned`` or ``rim``.
         label: readable description, e.g. ``across 90 deg``.
     """
 
