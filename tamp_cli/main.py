@@ -67,5 +67,8 @@ _register_optional()
 
 
 def run() -> None:
-    """Console-script entry point."""
-    app()
+    """Run the app (the console script is :func:`tamp_cli.entry.run`, which also catches a Ctrl-C during
+    the imports of this module)."""
+    from tamp_cli.entry import run as entry_run
+
+    entry_run()
