@@ -76,7 +76,7 @@ def plan_command(
         bool,
         typer.Option(
             "--audit/--no-audit",
-            help="Replay the executed motion and measure every penetration (docs/safety.md); costs ~15% of a run.",
+            help="Replay the executed motion and measure every penetration (docs/safety.md); ~12% of a run.",
         ),
     ] = True,
 ) -> None:
