@@ -117,7 +117,8 @@ def run_one(
 
 def _run(args: list[str], cwd: Path, timeout: float) -> dict[str, Any]:
     cmd = [sys.executable, "-m", "tamp_cli", *args]
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    # No periodic progress lines (docs/cli.md, "Progress"): the oracle judges the error line alone.
+    env = {**os.environ, "PYTHONPATH": str(REPO), "TAMP_PROGRESS_INTERVAL": "3600"}
     start = time.perf_counter()
     proc = subprocess.Popen(
         cmd, cwd=cwd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
