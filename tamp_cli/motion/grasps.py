@@ -6,8 +6,9 @@ close along its y axis. Three families, tried in this order:
 * **across** grasps straddle the whole object along one horizontal axis that is narrower than the open
   gripper (blocks, the mug's body, the sponge). They pass through the object's frame: a cylinder's axis,
   a box's centre. (A grasp of a solid cylinder off its axis lets one finger land on the cylinder.)
-* **turned** grasps of a box close through its centre at 30 degrees off its axes: the hand then points
-  elsewhere, which clears a bin wall beside the box (the pick solves them last).
+* **turned** grasps of a box or a mug close through its centre at 30 degrees off its axes: the hand then
+  points elsewhere, which clears a bin wall or a tall neighbour (the pick solves them last; a cylinder's
+  axis grasps already come at every 45 degrees).
 * **rim** grasps straddle one wall of an object too wide for the gripper (the trays): the tool sits just
   inside the bounding box's edge and the fingers close across the wall.
 
@@ -143,7 +144,7 @@ def grasp_candidates(
                     label = f"across {math.degrees(k * math.pi / n_axes):.0f} deg" + (" flipped" if flip else "")
                     across.append(Grasp((cx, cy, z), top_down_quat(closing), d, width, "across", label))
     across.sort(key=lambda g: g.width_m)
-    if kind == "box":
+    if kind != "cylinder":
         across += _turned_grasps(probe, (pos[0], pos[1], z), yaw, limit)
     if kind not in RIM_KINDS:
         return across
@@ -168,12 +169,13 @@ def grasp_candidates(
 
 
 def _turned_grasps(probe: _Probe, tcp: Vec3, yaw: float, limit: float) -> list[Grasp]:
-    """Across grasps of a box through its centre, the closing line turned off its axes by
-    :data:`TURNED_GRASP_RAD` (the pads close on two parallel faces at that angle and turn the box square).
+    """Across grasps of a box or a mug through its centre, the closing line turned off its axes by
+    :data:`TURNED_GRASP_RAD` (the pads meet the faces at that angle and turn the object square as they close).
 
     The hand reaches about 10 cm to either side of the fingers along the closing direction. Next to a bin
-    wall, every grasp along a box's axes can end the hand in the wall while a turned one clears it (a
-    sponge whose long side faces a bin, 8 cm away). Ranked after the axis-aligned ones."""
+    wall or a tall object, every grasp along the axes can end the hand in it while a turned one clears it (a
+    sponge whose long side faces a bin 8 cm away; a mug whose only body grasps point at a 12 cm can). Ranked
+    after the axis-aligned ones."""
     grasps: list[Grasp] = []
     for k in range(2):
         for turn in TURNED_GRASP_RAD:

@@ -149,3 +149,64 @@ def test_a_sponge_whose_axis_grasps_put_the_hand_into_a_bin_wall_is_taken_turned
         assert "unreachable" not in message and "reaches about" not in message
     finally:
         rig.close()
+
+
+MUG_BESIDE_A_TALL_CAN = """\
+schema: 1
+name: mug_beside_a_tall_can
+description: a mug whose body grasps point the hand at a 12 cm can 10 cm away (scene 127 of seed 0)
+robot:
+  model: franka_panda
+  base_pose: {position_m: [0.109, -0.432, 0.712], quat_xyzw: [0.0, 0.0, 0.9112875, 0.4117707]}
+table:
+  name: table1
+  size_m: [1.4, 1.17, 0.051]
+  pose: {position_m: [0.0, 0.0, 0.712]}
+bins:
+- name: bin1
+  size_m: [0.233, 0.311, 0.46]
+  wall_thickness_m: 0.01
+  pose: {position_m: [-0.023, -0.931, 0.0]}
+objects:
+- name: mug
+  shape: {kind: urdf, path: objects/mug.urdf, scale: 0.6, size_m: [0.056, 0.079, 0.067]}
+  pose: {position_m: [-0.234, -0.058, 0.712], quat_xyzw: [0.0, 0.0, 0.5903561, 0.8071429]}
+  mass_kg: 0.088
+- name: can
+  shape: {kind: cylinder, radius_m: 0.018, height_m: 0.123}
+  pose: {position_m: [-0.272, -0.153, 0.712]}
+  mass_kg: 0.075
+tools:
+  sponge:
+    size_m: [0.069, 0.049, 0.035]
+    pose: {position_m: [0.114, 0.023, 0.712], quat_xyzw: [0.0, 0.0, -0.4031899, 0.9151163]}
+goals:
+  in_bin: {mug: bin1, can: bin1}
+"""
+
+
+def test_a_mug_whose_body_grasps_point_the_hand_at_a_tall_can_is_taken_turned(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The mug's handle side (7.9 cm) is too wide, so its only axis grasps close along the line to the can;
+    # the hand then ends in the can. With the can ordered after the mug (the generated scene's `after:`),
+    # that made the task unsolvable. A grasp turned by 30 degrees points the hand past the can.
+    from tamp_cli.motion import grasps
+
+    path = tmp_path / "mug_beside_a_tall_can.yaml"
+    path.write_text(MUG_BESIDE_A_TALL_CAN, encoding="utf-8")
+    rig = Rig(load_scenario(path))
+    try:
+        result = rig.actions.picker.plan(0, "pick(mug)", "mug")
+        assert result.motion.ok, result.motion.failure
+        assert result.grasp is not None and result.grasp.family == "turned", result.grasp
+    finally:
+        rig.close()
+    monkeypatch.setattr(grasps, "TURNED_GRASP_RAD", ())
+    rig = Rig(load_scenario(path))
+    try:
+        motion = rig.actions.pick(0, "pick(mug)", "mug")
+        assert motion.failure is not None and motion.failure.kind is FailureKind.BLOCKED
+        assert motion.failure.blockers == ["can"]
+    finally:
+        rig.close()
