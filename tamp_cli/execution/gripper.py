@@ -34,6 +34,9 @@ log = logging.getLogger(__name__)
 FINGER_URDF_MAX_M = 0.04
 
 _LINK_COM_POSITION, _LINK_COM_ORIENTATION = 0, 1
+#: Steps after letting go at which a released object that still touches only the fingers counts as hung
+#: on them (0.1 s: time to fall clear of open fingers).
+UNHOOK_AFTER_STEPS = 24
 
 
 def fingers_touching(ex: PhysicsExecutor, body: int) -> tuple[bool, bool]:
@@ -160,16 +163,52 @@ def open_and_release(ex: PhysicsExecutor, seg: Segment, outcome: SegmentOutcome)
         detach(ex)
     body = ex.world.body_id(seg.obj)
     still = 0
-    for _ in range(s.release_max_steps):
-        ex.step()
-        lin, ang = pybullet.getBaseVelocity(body, physicsClientId=ex.world.client)
-        opened = float(np.max(np.abs(ex.finger_positions() - ex.finger_target_m))) < 1e-3
-        resting = (
-            float(np.linalg.norm(lin)) < s.rest_speed_m_s and float(np.linalg.norm(ang)) < s.rest_angular_speed_rad_s
-        )
-        still = still + 1 if resting and opened else 0
-        if still >= s.rest_steps:
-            return
+    unhooked = False
+    try:
+        for step in range(s.release_max_steps):
+            ex.step()
+            if step == UNHOOK_AFTER_STEPS and outcome.status is SegmentStatus.OK:
+                unhooked = _unhook(ex, body)
+            lin, ang = pybullet.getBaseVelocity(body, physicsClientId=ex.world.client)
+            opened = float(np.max(np.abs(ex.finger_positions() - ex.finger_target_m))) < 1e-3
+            resting = (
+                float(np.linalg.norm(lin)) < s.rest_speed_m_s
+                and float(np.linalg.norm(ang)) < s.rest_angular_speed_rad_s
+            )
+            still = still + 1 if resting and opened else 0
+            if still >= s.rest_steps:
+                return
+    finally:
+        if unhooked:
+            _finger_contacts(ex, body, enable=True)
     if outcome.status is SegmentStatus.OK:
         outcome.status = SegmentStatus.STILL_MOVING
         outcome.message = f"{seg.obj} was still moving {s.release_max_steps} steps after its release"
+
+
+def _touching_only_fingers(ex: PhysicsExecutor, body: int) -> bool:
+    """Whether ``body`` touches the fingers and nothing else (it hangs on them)."""
+    w = ex.world
+    points = [p for p in pybullet.getContactPoints(bodyA=body, physicsClientId=w.client)
+              if p[pb.CONTACT_DISTANCE] < ex.settings.touch_distance_m]  # fmt: skip
+    fingers = set(w.finger_joint_indices)
+    on_fingers = [p for p in points if p[2] == w.robot and p[4] in fingers]
+    return bool(on_fingers) and len(on_fingers) == len(points)
+
+
+def _finger_contacts(ex: PhysicsExecutor, body: int, *, enable: bool) -> None:
+    w = ex.world
+    for link in w.finger_joint_indices:
+        pybullet.setCollisionFilterPair(w.robot, body, link, pb.BASE_LINK, int(enable), physicsClientId=w.client)
+
+
+def _unhook(ex: PhysicsExecutor, body: int) -> bool:
+    """A released object that still hangs on the open (or opening) fingers is let fall: Bullet's soft
+    finger contacts can hold a box or a mug pressed into a pad's convex hull by friction, where real
+    fingers opened around it would let it drop. Finger contacts with it are off until its release ends;
+    returns whether they were switched off."""
+    if not _touching_only_fingers(ex, body):
+        return False
+    log.debug("released object %s hangs on the fingers: finger contacts off until it rests", body)
+    _finger_contacts(ex, body, enable=False)
+    return True

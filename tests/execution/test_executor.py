@@ -157,3 +157,61 @@ def test_a_release_lets_go_only_once_the_fingers_have_left_the_object(
     assert np.all(fingers > gripper.FINGER_URDF_MAX_M - 1e-3), fingers
     assert touching == (False, False)
     assert locate(exec_world, pick_plan.scenario, "box").relation is Relation.IN_BIN
+
+
+def _box_against_left_finger(ex: PhysicsExecutor, world: World, below_m: float) -> int:
+    """Put the box beside the open left finger, 0.5 mm into it, its bottom ``below_m`` under the fingertip."""
+    box = world.body_id("box")
+    left = world.finger_joint_indices[0]
+    lo, hi = pybullet.getAABB(world.robot, left, physicsClientId=world.client)
+    centre = 0.5 * (np.array(lo) + np.array(hi))
+    tip, _ = world.link_pose(world.ee_link)
+    inward = np.array(tip[:2]) - centre[:2]
+    inward /= np.linalg.norm(inward)
+    half = 0.02  # the 4 cm box
+    axis = int(np.argmax(np.abs(inward)))  # the fingers of the home posture close along a world axis
+    face = (lo if inward[axis] > 0 else hi)[axis]
+    pos = [float(centre[0]), float(centre[1]), float(lo[2]) - below_m + half]
+    pos[axis] = float(face + np.sign(inward[axis]) * (half - 0.0005))
+    pybullet.resetBasePositionAndOrientation(box, pos, (0, 0, 0, 1), physicsClientId=world.client)
+    pybullet.resetBaseVelocity(box, (0, 0, 0), (0, 0, 0), physicsClientId=world.client)
+    return box
+
+
+def test_an_object_hung_on_the_open_fingers_is_let_fall(pick_plan: PickPlan, exec_world: World) -> None:
+    # Bullet's soft finger contacts can hold a released box or mug on one pad by friction (three generated
+    # scenes: a 6.9 x 5.9 cm box, a 4.4 x 6.7 cm box, a mug, each hung 10-13 cm above its floor bin). Touching
+    # the fingers and nothing else a moment after its release, the object has the finger contacts switched
+    # off until its release ends, and falls.
+    from tamp_cli.execution import gripper
+
+    with PhysicsExecutor(exec_world, pick_plan.scenario) as ex:
+        pybullet.setGravity(0, 0, 0, physicsClientId=exec_world.client)  # it stays where it is put
+        box = _box_against_left_finger(ex, exec_world, below_m=0.01)
+        ex.step()
+        assert gripper._touching_only_fingers(ex, box)
+        assert gripper._unhook(ex, box)
+        ex.step()
+        assert pybullet.getContactPoints(exec_world.robot, box, physicsClientId=exec_world.client) == ()
+        gripper._finger_contacts(ex, box, enable=True)
+        ex.step()
+        assert gripper._touching_only_fingers(ex, box)  # switched on again, the pad meets it again
+
+
+def test_an_object_that_rests_on_something_else_keeps_its_finger_contacts(
+    pick_plan: PickPlan, exec_world: World
+) -> None:
+    from tamp_cli.execution import gripper
+
+    with PhysicsExecutor(exec_world, pick_plan.scenario) as ex:
+        pybullet.setGravity(0, 0, 0, physicsClientId=exec_world.client)
+        box = _box_against_left_finger(ex, exec_world, below_m=0.01)
+        # a second body under it: the table's top is far below the home hand, so use the sponge as a floor
+        sponge = exec_world.body_id("sponge")
+        bpos, _ = exec_world.object_pose("box")
+        pybullet.resetBasePositionAndOrientation(
+            sponge, (bpos[0], bpos[1], bpos[2] - 0.02 - 0.015 + 0.0005), (0, 0, 0, 1), physicsClientId=exec_world.client
+        )
+        ex.step()
+        assert not gripper._touching_only_fingers(ex, box)
+        assert not gripper._unhook(ex, box)
