@@ -35,6 +35,7 @@ import numpy as np
 import pybullet
 
 from tamp_cli.scenario import Scenario, load_scenario
+from tamp_cli.shipped import resolve_scenario
 from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.boundcheck import BoundChecker
 from tamp_cli.world.collision import CollisionChecker
@@ -183,7 +184,7 @@ def ablations(scenario: Scenario, held: str | None, n: int, seed: int) -> dict[s
 
 def _scenes(args: argparse.Namespace, rng: np.random.Generator) -> Iterator[tuple[str, World, np.ndarray, np.ndarray]]:
     """(label, world, start, goal) of every scene, each world closed after use."""
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(resolve_scenario(args.scenario))
     held = None if args.no_attach else args.attach
     with World.from_scenario(scenario, merge_static=not args.no_merge_static) as world:
         start = world.joints()
@@ -212,7 +213,9 @@ def _scenes(args: argparse.Namespace, rng: np.random.Generator) -> Iterator[tupl
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", type=Path, default=Path("scenarios/table_cleaning.yaml"))
+    parser.add_argument(
+        "--scenario", default="table_cleaning", help="a scenario file or a shipped name (default table_cleaning)"
+    )
     parser.add_argument("--n", type=int, default=20000, help="state checks per workload and repeat")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
