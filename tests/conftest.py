@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
+
+# Plain progress lines appear on stderr after a wall-clock interval, so on a loaded machine a slow run would
+# print one where a test asserts that stderr holds nothing else. The tests of the progress lines set their
+# own short interval (tests/cli/test_verbose_progress.py, tests/bench/test_interrupt.py).
+os.environ.setdefault("TAMP_PROGRESS_INTERVAL", "3600")
 
 REPO = Path(__file__).resolve().parents[1]
 SCENARIOS = REPO / "scenarios"
