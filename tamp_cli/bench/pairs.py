@@ -41,8 +41,11 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 #: Directions tried from one valid start before a new start is drawn.
 DIRECTIONS_PER_START = 20
-#: Valid start states tried per requested pair before giving up on a distance ...
-MAX_ATTEMPTS_PER_PAIR = 2000
+#: Valid start states tried per requested pair before giving up on a distance ... At 6 rad in the default
+#: scene (tray held, both ends over the work area) pairs are rare enough that 2000 ran out at pair 49 of
+#: the default 100. Pairs that 2000 found are unchanged (same stream); a distance no pair reaches still fails
+#: in about 1.5 s (9 rad).
+MAX_ATTEMPTS_PER_PAIR = 20000
 #: ... and uniform draws per valid start state allowed to find them.
 DRAWS_PER_START = 1000
 _BATCH = 256  # candidate starts drawn at once when the ends are filtered

@@ -10,6 +10,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
+from tamp_cli.bench.pairs import MAX_ATTEMPTS_PER_PAIR
 from tamp_cli.main import app
 
 FAST = ["--trials", "1", "--max-iter", "50", "--time-limit", "1"]
@@ -51,14 +52,14 @@ def test_distance_without_valid_pairs_after_bounded_attempts(tmp_path: Path) -> 
     result = run(["-p", "psbirrt", "--distances", "12.9", *FAST], tmp_path)
     assert result.exit_code == 2
     assert error_line(result) == (
-        "error: distance 12.9 rad: no valid start-goal pair found: no valid pair from 2000 start states x 20 "
-        "directions (pair 1 of 1); use a shorter distance"
+        f"error: distance 12.9 rad: no valid start-goal pair found: no valid pair from {MAX_ATTEMPTS_PER_PAIR} start states "
+        "x 20 directions (pair 1 of 1); use a shorter distance"
     )
     result = run(["-p", "psbirrt", "--distances", "12.9", "--endpoints", "anywhere", *FAST], tmp_path)
     assert result.exit_code == 2
     assert error_line(result) == (
-        "error: distance 12.9 rad: no valid start-goal pair found: no valid goal from 2000 valid start states x 20 "
-        "directions (pair 1 of 1); use a shorter distance"
+        f"error: distance 12.9 rad: no valid start-goal pair found: no valid goal from {MAX_ATTEMPTS_PER_PAIR} valid start "
+        "states x 20 directions (pair 1 of 1); use a shorter distance"
     )
 
 

@@ -74,3 +74,12 @@ def test_ctrl_c_keeps_the_finished_runs(tmp_path: Path) -> None:
     assert len(result.records) == 1 and result.written.logs == []
     assert (tmp_path / "results.csv").read_text().count("\n") == 2
     assert json.loads((tmp_path / "summary.json").read_text())["interrupted"] is True
+
+
+def test_the_default_sweep_draws_every_pair_it_asks_for() -> None:
+    """`tamp bench` with no options: every default distance gets its default number of pairs in the default
+    scene (the pair search's budget once ran out at 6 rad, pair 49 of 100, and the whole sweep stopped)."""
+    config = BenchConfig()
+    experiments = table_experiments(config)
+    assert [e.distance for e in experiments] == list(config.distances)
+    assert [len(e.queries) for e in experiments] == [config.trials] * len(config.distances)
