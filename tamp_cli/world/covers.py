@@ -84,7 +84,7 @@ def shape_hull(shape: tuple[object, ...]) -> Hull | None:
             return None
         if len(vertices) == 0:
             return None
-        points, grow = vertices * dims, MESH_MARGIN_M
+        points, grow = hull_vertices(vertices * dims), MESH_MARGIN_M
     elif kind == pybullet.GEOM_BOX:
         signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
         points, grow = signs * (dims / 2), 0.0
@@ -104,6 +104,24 @@ def shape_hull(shape: tuple[object, ...]) -> Hull | None:
         return None
     pos, quat = shape[_SHAPE_POSITION], shape[_SHAPE_ORIENTATION]
     return Hull(transform(pos, quat, points), grow)  # type: ignore[arg-type]
+
+
+def hull_vertices(points: FloatArray) -> FloatArray:
+    """The vertices of ``conv(points)``: the same hull with fewer points (a Panda link's 900 mesh vertices
+    have 152 on the hull), so that support functions scan fewer. The points themselves when Qhull cannot
+    build a full-dimensional hull, or when a dropped point lies more than 1 nm outside the hull Qhull built
+    (facet merging), so that the hull returned always contains every point."""
+    if len(points) <= 8:
+        return points
+    try:
+        hull = ConvexHull(points)
+    except (QhullError, ValueError):
+        return points
+    outside = points @ hull.equations[:, :3].T + hull.equations[:, 3]
+    if float(outside.max()) > 1e-9:
+        return points
+    reduced: FloatArray = points[np.sort(hull.vertices)]
+    return reduced
 
 
 def _minimax_centre(points: FloatArray, iterations: int = 200) -> FloatArray:

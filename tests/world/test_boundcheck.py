@@ -223,3 +223,19 @@ def test_the_motion_bound_never_clears_a_colliding_state(shelf: World) -> None:
                 checked += 1
                 assert reference.is_valid(end), (q, k, r)
     assert checked > 200
+
+
+def test_mesh_hulls_keep_only_hull_vertices_and_contain_every_vertex() -> None:
+    """A Panda link's mesh is described by the vertices of its convex hull: fewer points (faster support
+    functions), and every vertex of the mesh inside their hull."""
+    import pybullet_data
+    from scipy.spatial import ConvexHull
+
+    from tamp_cli.world.bounds import obj_vertices
+    from tamp_cli.world.covers import hull_vertices
+
+    vertices = obj_vertices(f"{pybullet_data.getDataPath()}/franka_panda/meshes/collision/link5.obj")
+    reduced = hull_vertices(vertices)
+    assert len(reduced) < len(vertices) / 3
+    equations = ConvexHull(reduced).equations
+    assert float((vertices @ equations[:, :3].T + equations[:, 3]).max()) <= 1e-9
