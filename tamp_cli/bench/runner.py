@@ -178,6 +178,7 @@ class _Session:
         set_ompl_seed(seed)
         self.timed.reset()
         self._seed = seed
+        self.checker.begin_motion(query.start, query.goal)  # the planning clearance, as in tamp plan
         watchdog_of(self.ss).arm(self.options.budget.time_limit_s)
 
     def _post_run(self, planner: Any, run: Any) -> None:
@@ -208,7 +209,10 @@ class _Session:
             checks = max(0, total - own)
             facts = PlannerFacts.unreported(checks, float(sum(self.timed.durations[:checks])))
         context = RunContext(self.world, self.checker, self.si, self.options, self.exp, self._seed)
-        record = measure_run(context, label, spec, query, run, solved, path, raw, facts)
+        try:
+            record = measure_run(context, label, spec, query, run, solved, path, raw, facts)
+        finally:
+            self.checker.end_motion()
         self.records.append(record)
         self.extras[label].append(run_extras(record))
         if stats is not None:

@@ -3,7 +3,8 @@
 Used for approach, lift, retreat and the wipe strokes: the tool centre moves along a polyline at a fixed
 orientation, IK is solved every ``step_m`` seeded with the previous configuration, and the result is
 accepted only if no joint jumps (a jump means IK switched branch) and every joint-space edge between
-waypoints passes the collision checker.
+waypoints passes the collision checker, with the planning clearance between its two waypoints
+(docs/safety.md, "The planning clearance").
 """
 
 from __future__ import annotations
@@ -74,7 +75,9 @@ def follow_line(
         jump = float(np.max(np.abs(ik.q - previous)))
         if jump > MAX_JOINT_JUMP_RAD:
             return CartesianResult(False, None, f"IK jumped {jump:.2f} rad at waypoint {k}")
-        if not checker.check_motion(previous, ik.q):
+        with checker.motion(previous, ik.q):  # the planning clearance between the two waypoints
+            free = checker.check_motion(previous, ik.q)
+        if not free:
             return CartesianResult(False, None, f"edge {k - 1}->{k} collides")
         waypoints.append(ik.q)
     return CartesianResult(True, np.array(waypoints))

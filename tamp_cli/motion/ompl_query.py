@@ -9,6 +9,7 @@ execute it.
 
 from __future__ import annotations
 
+import contextlib
 import enum
 import functools
 import logging
@@ -178,11 +179,31 @@ def plan_motion(
         describe_collision: ``q -> "link vs body"`` for start/goal error messages.
     """
 
-    from planners import make_planner
-    from planners.registry import set_ompl_seed
     from tamp_cli.motion.ompl_log import apply_ompl_log_level
 
     apply_ompl_log_level()
+    # Inside the query the planning clearance holds (tamp_cli/world/clearance.py): start and goal set it.
+    motion = checker.motion(start, goal) if hasattr(checker, "motion") else contextlib.nullcontext()
+    with motion:
+        return _plan(checker, start, goal, planner, time_limit_s, seed, params, simplify, independent_check,
+                     describe_collision)  # fmt: skip
+
+
+def _plan(
+    checker: Any,
+    start: FloatArray,
+    goal: FloatArray,
+    planner: str,
+    time_limit_s: float,
+    seed: int,
+    params: Mapping[str, Any] | None,
+    simplify: bool,
+    independent_check: Callable[[FloatArray], tuple[bool, str]] | None,
+    describe_collision: Callable[[FloatArray], str] | None,
+) -> MotionResult:
+    from planners import make_planner
+    from planners.registry import set_ompl_seed
+
     checks_before = int(checker.n_state_checks)
     name = planner
     for label, q, status in (("start", start, MotionStatus.INVALID_START), ("goal", goal, MotionStatus.INVALID_GOAL)):

@@ -12,6 +12,9 @@ lower bounds of every tested pair's distance (:mod:`.statekernels`, on the model
   (:meth:`CollisionChecker._free`), in the same order (the far end first, then bisection), so the
   verdict of an edge and the first failing state are the PyBullet checker's.
 
+Inside a motion (the clearance rule, :mod:`.clearance`) the bounds must exceed the clearance plus
+:data:`CLEAR_MARGIN_M`, and an uncleared pair is measured against its need instead of ``-tolerance_m``.
+
 If the kinematics cannot be reproduced (:class:`~tamp_cli.world.kinematics.Kinematics`), or a link has
 a shape that cannot be bounded, nothing is cleared and every state goes to PyBullet.
 """
@@ -30,6 +33,7 @@ import pybullet
 
 from tamp_cli.world import pb, statekernels
 from tamp_cli.world.boundmodel import COVER_CELL_M, BoundModel, model_for
+from tamp_cli.world.clearance import DEFAULT_CLEARANCE_M, SEARCH_SLACK_M
 from tamp_cli.world.collision import (
     CLOSEST_QUERY_M,
     DEFAULT_BASE_TOLERANCE_M,
@@ -87,10 +91,17 @@ class BoundChecker(CollisionChecker):
         resolution: float = DEFAULT_RESOLUTION_RAD,
         tolerance_m: float = DEFAULT_TOLERANCE_M,
         base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+        clearance_m: float = DEFAULT_CLEARANCE_M,
         cell_m: float = COVER_CELL_M,
         exact: str = "pairs",
     ) -> None:
-        super().__init__(world, resolution=resolution, tolerance_m=tolerance_m, base_tolerance_m=base_tolerance_m)
+        super().__init__(
+            world,
+            resolution=resolution,
+            tolerance_m=tolerance_m,
+            base_tolerance_m=base_tolerance_m,
+            clearance_m=clearance_m,
+        )
         if exact not in EXACT_MODES:
             raise ValueError(f"`exact` must be one of {', '.join(EXACT_MODES)}; got {exact!r}")
         self.cell_m = float(cell_m)
@@ -104,6 +115,11 @@ class BoundChecker(CollisionChecker):
         super().reset_counters()
         self.n_pybullet_states = 0
         self.n_bound_evaluations = 0
+
+    def clear_margin(self) -> float:
+        """The bound [m] above which a pair is cleared now: :data:`CLEAR_MARGIN_M`, plus the clearance inside
+        a motion (every need is at most the clearance)."""
+        return CLEAR_MARGIN_M + (self.clearance_m if self.in_motion else 0.0)
 
     def model(self) -> BoundModel:
         """The bound model of the world as it is now (rebuilt after any change)."""
@@ -141,10 +157,10 @@ class BoundChecker(CollisionChecker):
             a = np.ascontiguousarray(q_a, dtype=np.float64)
             b = np.ascontiguousarray(q_b, dtype=np.float64)
             order, wants = _order_arrays(n)
-            covered, pos = self._covered, 0
+            covered, pos, margin = self._covered, 0, self.clear_margin()
             while True:
                 pos, evaluations = _edge_scan(
-                    a, b, n, order, wants, pos, CLEAR_MARGIN_M, *model.args, *model.scratch, covered
+                    a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered
                 )
                 self.n_bound_evaluations += int(evaluations)
                 if pos < 0:
@@ -177,7 +193,7 @@ class BoundChecker(CollisionChecker):
         if self.exact == "pairs":
             return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model)
         a = np.ascontiguousarray(q, dtype=np.float64)
-        if _state_radius(a, _ZERO_STEP, 0, 0, False, CLEAR_MARGIN_M, *model.args, *model.scratch) >= 0:
+        if _state_radius(a, _ZERO_STEP, 0, 0, False, self.clear_margin(), *model.args, *model.scratch) >= 0:
             return True
         self.n_pybullet_states += 1
         return self._free(values)
@@ -190,26 +206,31 @@ class BoundChecker(CollisionChecker):
         return self._free(values)
 
     def _pairs_free(self, q: np.ndarray, values: list[float], model: BoundModel) -> bool:
-        """Free at ``q`` unless ``getClosestPoints`` finds a penetration deeper than the tolerance in a pair
-        whose bound is not clear (the other pairs cannot penetrate). Pairs are scanned in test order and
-        measured as soon as one is found, so a colliding state usually costs one query."""
-        scratch = model.scratch
-        t = -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, CLEAR_MARGIN_M, *model.args, *scratch)
+        """Free at ``q`` unless ``getClosestPoints`` finds a pair whose bound is not clear closer than its need
+        (deeper than the tolerance outside a motion; the other pairs cannot be that close). Pairs are
+        scanned in test order and measured as soon as one is found, so a colliding state usually costs one
+        query."""
+        scratch, margin = model.scratch, self.clear_margin()
+        t = -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, margin, *model.args, *scratch)
         if t < 0:
             return True
         self.n_pybullet_states += 1
         w = self.world
         w.set_joints(values)
-        c, limit, keys = w.client, -self.tolerance_m, model.test_keys
+        c, keys, motion = w.client, model.test_keys, self.in_motion
+        search = self.clearance_m + SEARCH_SLACK_M if motion else CLOSEST_QUERY_M
+        limit = -self.tolerance_m
         while t >= 0:
-            body_a, link_a, body_b, link_b = keys[t]
+            key = keys[t]
+            if motion:
+                limit = self.need_of(key)
             points = pybullet.getClosestPoints(
-                body_a, body_b, CLOSEST_QUERY_M, linkIndexA=link_a, linkIndexB=link_b, physicsClientId=c
+                key[0], key[2], search, linkIndexA=key[1], linkIndexB=key[3], physicsClientId=c
             )
             for p in points:
                 if p[_DIST] < limit:
                     return False
-            t = -1 - _state_radius(q, _ZERO_STEP, 0, t + 1, True, CLEAR_MARGIN_M, *model.args, *scratch)
+            t = -1 - _state_radius(q, _ZERO_STEP, 0, t + 1, True, margin, *model.args, *scratch)
         return True
 
     def _fallback(self, q_a: np.ndarray, q_b: np.ndarray, n: int, end: list[float]) -> bool:

@@ -16,6 +16,11 @@ penetration counts, touching does not (Bullet's GJK/EPA noise on touching convex
 The fixed base link is never reported by the contact pass; it is checked against the obstacles once
 per obstacle change, with ``base_tolerance_m`` (2 mm), because pybullet_data's ``panda_link0`` mesh
 reaches 1.03 mm below its frame and so always penetrates the surface the robot is mounted on.
+
+Inside a motion (:meth:`CollisionChecker.motion`, what a planning query runs in) the rule is stricter: every
+tested pair must stay at least the planning clearance ``clearance_m`` apart, or, for a pair already closer
+at an endpoint of the motion, at least as far as it is there (:mod:`.clearance`, docs/safety.md). Then each
+state measures, with ``getClosestPoints``, every tested pair whose AABBs come within the clearance.
 """
 
 from __future__ import annotations
@@ -23,12 +28,16 @@ from __future__ import annotations
 import functools
 import math
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from operator import le
 
 import numpy as np
 import pybullet
 
 from tamp_cli.world import pb
+from tamp_cli.world.acm import PairKey
+from tamp_cli.world.clearance import DEFAULT_CLEARANCE_M, NearPairs, endpoint_needs
 from tamp_cli.world.world import World
 
 #: Penetration deeper than this is a collision [m].
@@ -75,6 +84,8 @@ class CollisionChecker:
         lower / upper: inclusive joint bounds [rad], shape (7,).
         resolution: largest L2 step [rad] between states checked along an edge.
         tolerance_m: penetration depth [m] above which a pair collides.
+        clearance_m: planning clearance [m]: inside :meth:`motion`, the distance every tested pair must keep
+            (less where an endpoint is closer); 0 switches the clearance rule off.
         n_state_checks: state checks so far (``is_valid`` calls plus states inside ``check_motion``).
         time_in_checks_s: wall time spent in ``is_valid`` and ``check_motion`` [s].
         n_unconfirmed_contacts: reported penetrations that ``getClosestPoints`` did not confirm
@@ -88,11 +99,14 @@ class CollisionChecker:
         resolution: float = DEFAULT_RESOLUTION_RAD,
         tolerance_m: float = DEFAULT_TOLERANCE_M,
         base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+        clearance_m: float = DEFAULT_CLEARANCE_M,
     ) -> None:
         if not resolution > 0:
             raise ValueError(f"`resolution` must be > 0 rad; got {resolution}")
         if not tolerance_m >= 0 or not base_tolerance_m >= 0:
             raise ValueError("`tolerance_m` and `base_tolerance_m` must be >= 0")
+        if not clearance_m >= 0:
+            raise ValueError(f"`clearance_m` must be >= 0 m; got {clearance_m}")
         self.world = world
         self.lower: np.ndarray = world.lower.copy()
         self.upper: np.ndarray = world.upper.copy()
@@ -101,6 +115,10 @@ class CollisionChecker:
         self.resolution = float(resolution)
         self.tolerance_m = float(tolerance_m)
         self.base_tolerance_m = float(base_tolerance_m)
+        self.clearance_m = float(clearance_m)
+        #: Inside a motion: the needs [m] of the pairs that differ from the clearance; None outside one.
+        self._needs: dict[PairKey, float] | None = None
+        self._near = NearPairs(world)
         self.n_state_checks = 0
         self.time_in_checks_s = 0.0
         self.n_unconfirmed_contacts = 0
@@ -144,6 +162,55 @@ class CollisionChecker:
         finally:
             self.time_in_checks_s += time.perf_counter() - t0
 
+    # ------------------------------------------------------------------------------ the clearance
+    @contextmanager
+    def motion(self, *endpoints: np.ndarray) -> Iterator[None]:
+        """Within the block, states are judged by the clearance rule for a motion between ``endpoints``
+        (each (7,) [rad]; none: the clearance for every pair). See :meth:`begin_motion`."""
+        self.begin_motion(*endpoints)
+        try:
+            yield
+        finally:
+            self.end_motion()
+
+    def begin_motion(self, *endpoints: np.ndarray) -> None:
+        """Judge states by the clearance rule from now on: every tested pair must keep its need, the
+        clearance, or its smallest distance at an endpoint where that is smaller (never below
+        ``-tolerance_m``). The arm is left where it was. With ``clearance_m == 0`` nothing changes."""
+        if self.clearance_m <= 0:
+            self._needs = None
+            return
+        w = self.world
+        before = w.joints()
+        try:
+            self._needs = endpoint_needs(
+                self._near, [np.asarray(q, dtype=float).tolist() for q in endpoints], self.clearance_m, self.tolerance_m
+            )
+        finally:
+            w.set_joints(before)
+
+    def end_motion(self) -> None:
+        """Back to the tolerance rule."""
+        self._needs = None
+
+    @property
+    def in_motion(self) -> bool:
+        """True while states are judged by the clearance rule."""
+        return self._needs is not None
+
+    def need_of(self, key: PairKey) -> float:
+        """The distance [m] pair ``key`` must keep at a state now (``-tolerance_m`` outside a motion)."""
+        if self._needs is None:
+            return -self.tolerance_m
+        return self._needs.get(key, self.clearance_m)
+
+    def _clear(self) -> bool:
+        """The clearance rule at the current state: every tested pair at least its need apart."""
+        needs = self._needs
+        assert needs is not None
+        clearance = self.clearance_m
+        return all(d >= needs.get(key, clearance) for key, d in self._near.distances(clearance).items())
+
     def reset_counters(self) -> None:
         """Zero :attr:`n_state_checks`, :attr:`time_in_checks_s` and :attr:`n_unconfirmed_contacts`."""
         self.n_state_checks = 0
@@ -152,7 +219,8 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------------------ diagnostics
     def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
-        """Names of every colliding pair at ``q`` (robot link or held object first), sorted.
+        """Names of every colliding pair at ``q`` (robot link or held object first), sorted; inside a
+        motion, the pairs closer than their need too.
 
         Example: ``[("panda_link5", "bin1")]``. Joint bounds are not considered.
         """
@@ -176,6 +244,8 @@ class CollisionChecker:
                 seen.add((key[2], key[3], key[0], key[1]))
                 if self._confirmed(key):
                     keys.add(key)
+        if self._needs is not None:
+            keys |= {k for k, d in self._near.distances(self.clearance_m).items() if d < self.need_of(k)}
         return sorted({self._names(k) for k in keys})
 
     def _names(self, key: tuple[int, int, int, int]) -> tuple[str, str]:
@@ -193,13 +263,16 @@ class CollisionChecker:
         return all(map(le, self._lower_list, values)) and all(map(le, values, self._upper_list))
 
     def _free(self, values: list[float]) -> bool:
-        """Collision-free at ``values`` (a list of 7 floats); no bounds check, no counting."""
+        """Collision-free at ``values`` (a list of 7 floats); no bounds check, no counting. Inside a motion
+        the clearance rule replaces the contact pass (``getClosestPoints`` measures every near pair)."""
         w = self.world
         if self._base_key != (w.env_version, w.acm.version):
             self._refresh_base()
         if self._base_hits:
             return False
         w.set_joints(values)
+        if self._needs is not None:
+            return self._clear()
         c = w.client
         pybullet.performCollisionDetection(physicsClientId=c)
         limit = -self.tolerance_m

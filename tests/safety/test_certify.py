@@ -97,9 +97,12 @@ def test_a_shortcut_that_passes_every_sampled_check_is_caught(world: World) -> N
 
 
 def test_a_rejected_path_is_planned_again_with_another_seed_a_bounded_number_of_times(world: World) -> None:
-    """The straight edge is what every planner's simplified path becomes here; each try is recorded."""
+    """The straight edge is what every planner's simplified path becomes here; each try is recorded. The
+    planning clearance is off: with it, the planner keeps 2 mm from the plate and the path passes (see
+    tests/safety/test_clearance.py)."""
     q_a, q_b, _ = _edge()
-    ctx = MotionContext(world, CollisionChecker(world), MotionSettings(planner="birrt", time_limit_s=1.0))
+    checker = CollisionChecker(world, clearance_m=0.0)
+    ctx = MotionContext(world, checker, MotionSettings(planner="birrt", time_limit_s=1.0))
     result = ctx.free(0, "transfer", q_a, q_b)
     assert result.status is MotionStatus.FAILED_CHECK and result.path is None
     assert [r.status for r in ctx.records] == [MotionStatus.FAILED_CHECK.value] * (1 + RECHECK_RETRIES)
