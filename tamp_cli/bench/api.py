@@ -146,7 +146,10 @@ def run_bench(config: BenchConfig, hooks: BenchHooks | None = None) -> BenchResu
     total = sum(len(e.queries) for e in experiments) * len(planners)
     if hooks.on_start is not None:
         hooks.on_start(total, len(experiments))
-    options = RunOptions(config.seed, config.budget, config.check_simplified, simplify, checker=config.checker)
+    options = RunOptions(
+        config.seed, config.budget, config.check_simplified, simplify, checker=config.checker,
+        clearance_m=config.clearance_m,
+    )  # fmt: skip
     flag = StopFlag()
     finished = _Finished(hooks)
     with stop_on_sigint(flag):
@@ -249,6 +252,8 @@ def _meta(
         "raw_length": "before any smoothing (PSBi-RRT: before its θ-cut)",
         "pairs": config.pairs if config.suite == "table" else None,
         "paper_settings": config.paper_settings,
+        "checker": config.checker,
+        "clearance_m": config.clearance_m,
     }
 
 

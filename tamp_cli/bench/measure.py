@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from tamp_cli.bench.benchlog import path_array, status_name
 from tamp_cli.bench.records import COUNTER_COLUMNS, RunRecord
 from tamp_cli.bench.spec import Budget, Experiment, PlannerSpec
+from tamp_cli.scenario.limits import DEFAULT_CLEARANCE_M
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = ["SIMPLIFY_MODES", "PlannerFacts", "RunContext", "RunOptions", "measure_run", "simplify"]
@@ -36,6 +37,7 @@ class RunOptions:
         simplify: ``light`` (OMPL ``PathSimplifier``: reduceVertices, partialShortcutPath, reduceVertices) or
             ``max`` (``simplifyMax``: also B-spline smoothing; about 10x the state checks).
         checker: the collision checker the planners use (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
+        clearance_m: its planning clearance [m], in force from a run's start to the end of its measurement.
     """
 
     seed: int
@@ -43,6 +45,7 @@ class RunOptions:
     check_simplified: bool = False
     simplify: str = "light"
     checker: str = DEFAULT_CHECKER
+    clearance_m: float = DEFAULT_CLEARANCE_M
 
 
 @dataclass(frozen=True)

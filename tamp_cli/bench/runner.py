@@ -108,7 +108,9 @@ class _Session:
         from tamp_cli.motion.ompl_query import build_setup
 
         apply_ompl_log_level()
-        self.world, self.checker = cached_world(self.exp.world_spec, self.options.checker, self.exp.held)
+        self.world, self.checker = cached_world(
+            self.exp.world_spec, self.options.checker, self.exp.held, self.options.clearance_m
+        )
         self.timed = TimedValidity(self.checker)
         self.ss = build_setup(self.timed)
         self.si = self.ss.getSpaceInformation()

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tamp_cli.geometry import WorldSpec
+from tamp_cli.scenario.limits import DEFAULT_CLEARANCE_M
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 __all__ = [
@@ -178,6 +179,8 @@ class BenchConfig:
         check_simplified: also re-check simplified paths with the independent validator.
         simplify: ``light`` or ``max`` (see :class:`tamp_cli.bench.runner.RunOptions`).
         checker: the collision checker the planners use (``--checker``).
+        clearance_m: the planning clearance of the planners' checker [m] (``--clearance``; table and mbm
+            suites, docs/safety.md); the scenes suite uses each scenario's.
         pairs: ``nontrivial`` (pairs whose straight segment collides) or ``any`` (see
             :mod:`tamp_cli.bench.pairs`).
         endpoints: table suite: ``over-table`` (both ends carry the hand over the work area between the bins
@@ -207,6 +210,7 @@ class BenchConfig:
     check_simplified: bool = False
     simplify: str = "light"
     checker: str = DEFAULT_CHECKER
+    clearance_m: float = DEFAULT_CLEARANCE_M
     pairs: str = "nontrivial"
     endpoints: str = "over-table"
     held: str | None = AUTO_HELD

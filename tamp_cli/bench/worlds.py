@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from tamp_cli.bench.spec import HeldObject
 from tamp_cli.geometry import WorldSpec
+from tamp_cli.scenario.limits import DEFAULT_CLEARANCE_M
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
 if TYPE_CHECKING:
@@ -27,18 +28,22 @@ __all__ = ["CACHE_SIZE", "TimedValidity", "cached_world", "close_worlds"]
 FloatArray = NDArray[np.float64]
 #: Worlds kept per process.
 CACHE_SIZE = 4
-_CACHE: OrderedDict[tuple[WorldSpec, str, HeldObject | None], tuple[World, CollisionChecker]] = OrderedDict()
+_CACHE: OrderedDict[tuple[WorldSpec, str, HeldObject | None, float], tuple[World, CollisionChecker]] = OrderedDict()
 
 
 def cached_world(
-    spec: WorldSpec, checker: str = DEFAULT_CHECKER, held: HeldObject | None = None
+    spec: WorldSpec,
+    checker: str = DEFAULT_CHECKER,
+    held: HeldObject | None = None,
+    clearance_m: float = DEFAULT_CLEARANCE_M,
 ) -> tuple[World, CollisionChecker]:
-    """This process's world and collision checker ``checker`` (0.01 rad edges) for ``spec``, with ``held``
-    attached to the hand (at its grasp configuration), built on first use."""
+    """This process's world and collision checker ``checker`` (0.01 rad edges, planning clearance
+    ``clearance_m`` [m]) for ``spec``, with ``held`` attached to the hand (at its grasp configuration), built
+    on first use."""
     from tamp_cli.world.checkers import make_checker
     from tamp_cli.world.world import World
 
-    key = (spec, checker, held)
+    key = (spec, checker, held, clearance_m)
     hit = _CACHE.get(key)
     if hit is not None:
         _CACHE.move_to_end(key)
@@ -46,7 +51,7 @@ def cached_world(
     world = World(spec)
     if held is not None:
         world.attach(held.name, at_q=np.asarray(held.grasp_q, dtype=np.float64))
-    entry = (world, make_checker(world, checker))
+    entry = (world, make_checker(world, checker, clearance_m=clearance_m))
     _CACHE[key] = entry
     while len(_CACHE) > CACHE_SIZE:
         _, (old, _) = _CACHE.popitem(last=False)

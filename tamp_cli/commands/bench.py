@@ -9,7 +9,7 @@ import typer
 
 from tamp_cli.console import cli_errors, print_json, stderr, stdout
 from tamp_cli.errors import EXIT_INTERRUPTED, InputError
-from tamp_cli.scenario.limits import check_seed
+from tamp_cli.scenario.limits import DEFAULT_CLEARANCE_M, MAX_CLEARANCE_M, check_seed
 from tamp_cli.world.checkers import DEFAULT_CHECKER, check_checker_name
 
 if TYPE_CHECKING:
@@ -127,6 +127,16 @@ def bench_command(
     checker: Annotated[
         str, typer.Option("--checker", metavar="NAME", help="Collision checker of the planners: bound or pybullet.")
     ] = DEFAULT_CHECKER,
+    clearance: Annotated[
+        float,
+        typer.Option(
+            "--clearance",
+            metavar="M",
+            min=0.0,
+            max=MAX_CLEARANCE_M,
+            help="Planning clearance [m] unallowed pairs keep during a run (table, mbm; docs/safety.md).",
+        ),
+    ] = DEFAULT_CLEARANCE_M,
     pairs: Annotated[
         str,
         typer.Option(
@@ -227,6 +237,7 @@ def bench_command(
             check_simplified=check_simplified,
             simplify=simplify,
             checker=check_checker_name(checker),
+            clearance_m=clearance,
             pairs=pairs,
             endpoints=endpoints,
             paper_settings=paper_settings,

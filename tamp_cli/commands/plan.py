@@ -12,6 +12,7 @@ from tamp_cli.commands.args import ScenarioArg
 from tamp_cli.console import abort, cli_errors, print_json, stderr, stdout, verbose
 from tamp_cli.errors import EXIT_NO_PLAN, InputError
 from tamp_cli.progress import StageSpinner
+from tamp_cli.scenario.limits import MAX_CLEARANCE_M
 
 
 def parse_params(pairs: list[str] | None) -> dict[str, str]:
@@ -72,6 +73,17 @@ def plan_command(
             "--checker", metavar="NAME", help="Collision checker of the planners: bound or pybullet (default bound)."
         ),
     ] = None,
+    clearance: Annotated[
+        float | None,
+        typer.Option(
+            "--clearance",
+            metavar="M",
+            min=0.0,
+            max=MAX_CLEARANCE_M,
+            help="Planning clearance [m] unallowed pairs keep in motion queries (docs/safety.md); "
+            "default: the scenario's (0.002).",
+        ),
+    ] = None,
     audit: Annotated[
         bool,
         typer.Option(
@@ -99,7 +111,7 @@ def plan_command(
         options = RunOptions.resolve(
             loaded, planner=planner, time_limit_s=time_limit, seed=seed, params=parse_params(param),
             max_replans=max_replans, out_dir=out or default_out_dir(loaded.name), record=record,
-            checker=None if checker is None else check_checker_name(checker), audit=audit,
+            checker=None if checker is None else check_checker_name(checker), audit=audit, clearance_m=clearance,
         )  # fmt: skip
         if options.planner not in planner_names():
             raise UnknownNameError(

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from tamp_cli.execution.settings import ExecutionSettings
-from tamp_cli.scenario.limits import check_seed, check_time_limit
+from tamp_cli.scenario.limits import DEFAULT_CLEARANCE_M, check_seed, check_time_limit
 from tamp_cli.scenario.model import Scenario
 from tamp_cli.world.checkers import DEFAULT_CHECKER
 
@@ -29,6 +29,8 @@ class RunOptions:
         checker: the planners' collision checker (:data:`tamp_cli.world.checkers.CHECKER_NAMES`).
         execution: physics settings (None: the defaults of :class:`ExecutionSettings`).
         audit: replay the executed motion after execution and measure every penetration (docs/safety.md).
+        clearance_m: planning clearance of the planners' checker [m] (docs/safety.md, "The planning
+            clearance"); the scenario's ``planning.clearance_m`` unless ``--clearance`` is given.
     """
 
     planner: str
@@ -42,6 +44,7 @@ class RunOptions:
     checker: str = DEFAULT_CHECKER
     execution: ExecutionSettings | None = None
     audit: bool = True
+    clearance_m: float = DEFAULT_CLEARANCE_M
 
     @classmethod
     def resolve(
@@ -66,6 +69,9 @@ class RunOptions:
             rest["record"] = check_record_format(str(rest["record"]))
         p = scenario.planning
         merged = dict(p.params) | dict(params or {})
+        rest.setdefault("clearance_m", None)
+        if rest["clearance_m"] is None:
+            rest["clearance_m"] = p.clearance_m
         return cls(
             planner=planner if planner is not None else p.planner,
             time_limit_s=check_time_limit(time_limit_s) if time_limit_s is not None else p.time_limit_s,

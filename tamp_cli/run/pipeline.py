@@ -112,7 +112,7 @@ class _Runner:
         emit: EventHandler,
     ) -> None:
         self.scenario, self.options, self.report, self.emit = scenario, options, report, emit
-        self.checker = make_checker(planning, options.checker)
+        self.checker = make_checker(planning, options.checker, clearance_m=options.clearance_m)
         settings = MotionSettings(
             planner=options.planner, time_limit_s=options.time_limit_s, seed=options.seed, params=options.params
         )

@@ -54,6 +54,11 @@ MIN_URDF_SCALE = 0.01
 MAX_URDF_SCALE = 10.0
 #: Longest time limit per motion query [s].
 MAX_TIME_LIMIT_S = 3600.0
+#: Default planning clearance [m]: inside a motion query every unallowed pair keeps this distance
+#: (docs/safety.md, "The planning clearance").
+DEFAULT_CLEARANCE_M = 2e-3
+#: Largest planning clearance [m] (``planning.clearance_m``, ``--clearance``).
+MAX_CLEARANCE_M = 0.05
 #: Largest seed: OMPL and NumPy take unsigned 32-bit seeds.
 MAX_SEED = 2**32 - 1
 #: Largest displacement of a ``release_offset`` fault, per axis [m].

@@ -22,6 +22,7 @@ from tamp_cli.scenario import limits
 from tamp_cli.scenario.types import (
     BodyLength,
     BodySize3,
+    Clearance,
     Coordinate,
     Count,
     FaultOffset,
@@ -227,6 +228,11 @@ class PlanningSpec(StrictModel):
         default_factory=dict,
         max_length=limits.MAX_PARAMS,
         description="planner settings, as for `--param NAME=VALUE`",
+    )
+    clearance_m: Clearance = Field(
+        default=limits.DEFAULT_CLEARANCE_M,
+        description="planning clearance [m]: the distance every unallowed pair keeps in a motion query, less "
+        "where an endpoint is closer (docs/safety.md); 0 = the tolerance only",
     )
 
 

@@ -43,6 +43,7 @@ _F = limits.MAX_FAULT_OFFSET_M
 FaultOffset = Annotated[float, Strict(), within(-_F, _F, unit="m")]
 UrdfScale = Annotated[float, Strict(), within(limits.MIN_URDF_SCALE, limits.MAX_URDF_SCALE)]
 TimeLimit = Annotated[float, Strict(), within(0.0, limits.MAX_TIME_LIMIT_S, lo_open=True, unit="s")]
+Clearance = Annotated[float, Strict(), within(0.0, limits.MAX_CLEARANCE_M, unit="m")]
 #: Integers are strict: ``true`` and ``1.0`` are not integers.
 Seed = Annotated[int, Strict(), Field(ge=0, le=limits.MAX_SEED)]
 Count = Annotated[int, Strict(), Field(ge=0, le=limits.MAX_EXPECTED_COUNT)]

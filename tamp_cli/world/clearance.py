@@ -18,14 +18,14 @@ import numpy as np
 import numpy.typing as npt
 import pybullet
 
+from tamp_cli.scenario.limits import DEFAULT_CLEARANCE_M
 from tamp_cli.world import pb
 from tamp_cli.world.acm import PairKey
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
+__all__ = ["DEFAULT_CLEARANCE_M", "NearPairs", "endpoint_needs", "pair_distance", "tested_pairs"]
 
-#: Default planning clearance [m] (docs/safety.md, "The planning clearance").
-DEFAULT_CLEARANCE_M = 2e-3
 #: ``getClosestPoints`` search distance beyond the clearance [m] (any positive distance selects GJK/EPA).
 SEARCH_SLACK_M = 1e-5
 #: An endpoint's own distance is lowered by this [m] before it becomes a need, so that the endpoint itself

@@ -10,11 +10,13 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pybullet
 import pytest
 
+from tamp_cli.errors import InputError
 from tamp_cli.geometry import Primitive, WorldSpec
 from tamp_cli.motion.ompl_query import MotionStatus, plan_motion
 from tamp_cli.world.bounds import _link_points
@@ -120,3 +122,18 @@ def test_both_checkers_measure_the_pairs_the_bound_model_tests() -> None:
         keys = tested_pairs(world)
         assert set(keys) == set(model_for(world).test_keys)
         assert any(k[0] == world.body_id("mug") for k in keys)
+
+
+def test_the_clearance_is_a_scenario_setting_that_the_cli_overrides(paper_yaml: str, tmp_path: Path) -> None:
+    from tamp_cli.run.options import RunOptions
+    from tamp_cli.scenario import load_scenario
+
+    path = tmp_path / "s.yaml"
+    path.write_text(paper_yaml.replace("planning:\n", "planning:\n  clearance_m: 0.004\n"), encoding="utf-8")
+    scenario = load_scenario(path)
+    assert scenario.planning.clearance_m == 0.004
+    assert RunOptions.resolve(scenario).clearance_m == 0.004
+    assert RunOptions.resolve(scenario, clearance_m=0.0).clearance_m == 0.0
+    path.write_text(paper_yaml.replace("planning:\n", "planning:\n  clearance_m: 0.5\n"), encoding="utf-8")
+    with pytest.raises(InputError, match="clearance_m"):
+        load_scenario(path)
