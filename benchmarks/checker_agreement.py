@@ -7,7 +7,12 @@ shipped sample, ``$TAMP_MBM_DIR`` or ``--mbm``; ``--problems`` per set). States 
 * ``edges``: every state (at the 0.01 rad resolution) of the edges a psbirrt query checks in that scene
   with the PyBullet checker, and the edges themselves (verdict and first failing state).
 
-Each state gets ``is_valid`` from both checkers; any difference is a disagreement. The stale-contact
+Each state gets ``is_valid`` from both checkers, and the bound-first checker's ``valid_many`` on all of a
+scene's states at once; any difference is a disagreement (``disagreements``, ``batched_disagreements``).
+The inner bound's proofs are checked against PyBullet directly too: on every random state, each pair the
+inner volumes prove penetrating is measured with ``getClosestPoints``, and ``proof_excess_max_m`` is the
+largest amount by which a proven depth exceeded PyBullet's (it must stay below the proof slack, 1 mm; it
+is what the slack is for). The stale-contact
 pitfall is checked too: on every random state, the PyBullet checker is compared with a stateless
 reference that measures every tested pair with ``getClosestPoints`` (``reference_disagreements``), and its
 ``n_unconfirmed_contacts`` (contacts the confirmation removed) is reported.
@@ -39,6 +44,8 @@ from tamp_cli.world.boundcheck import BoundChecker
 from tamp_cli.world.boundmodel import model_for
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKStatus, solve_ik
+from tamp_cli.world.inscribed import PROOF_SLACK_M, inner_arrays
+from tamp_cli.world.proofkernels import inner_depths
 from tamp_cli.world.world import World
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table_cleaning.yaml"
@@ -128,6 +135,26 @@ def stateless_free(world: World, q: np.ndarray, tolerance: float) -> bool:
     return True
 
 
+def proof_excess(world: World, states: np.ndarray) -> tuple[float, int]:
+    """The largest excess [m] of a proven penetration depth over PyBullet's depth of that pair, and the number
+    of pairs compared (every pair with a positive proven depth, on every state)."""
+    model = model_for(world)
+    inner = tuple(inner_arrays(world, model.part_keys, model.unit_keys))
+    out = np.zeros(model.n_tests)
+    worst, n = -np.inf, 0
+    for q in states:
+        inner_depths(np.ascontiguousarray(q, dtype=np.float64), model.args, model.scratch, inner, out)
+        world.set_joints(q)
+        for t in np.flatnonzero(out > 0.0).tolist():
+            body_a, link_a, body_b, link_b = model.test_keys[t]
+            points = pybullet.getClosestPoints(
+                body_a, body_b, 1e-5, linkIndexA=link_a, linkIndexB=link_b, physicsClientId=world.client
+            )
+            depth = -min((p[pb.CONTACT_DISTANCE] for p in points), default=np.inf)
+            worst, n = max(worst, float(out[t]) - depth), n + 1
+    return worst, n
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mbm", type=Path, help="folder of MotionBenchMaker sets (default: the shipped sample)")
@@ -140,7 +167,8 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed)
     totals = {"states": 0, "random_states": 0, "edge_states": 0, "edges": 0, "disagreements": 0,
               "edge_disagreements": 0, "reference_disagreements": 0, "unconfirmed_contacts": 0,
-              "pybullet_states": 0}  # fmt: skip
+              "pybullet_states": 0, "batched_disagreements": 0, "proven_collisions": 0, "proofs_compared": 0,
+              "proof_excess_max_m": -np.inf}  # fmt: skip
     rows = {}
     t0 = time.perf_counter()
     for label, world, start, goal in scenes(args.mbm, args.problems):
@@ -148,7 +176,10 @@ def main(argv: list[str] | None = None) -> int:
         reference, bound = CollisionChecker(world), BoundChecker(world)
         random_states = rng.uniform(world.lower, world.upper, (args.random, 7))
         states = np.concatenate([random_states, edge_states(edges, reference.resolution)])
-        wrong = sum(reference.is_valid(q) != bound.is_valid(q) for q in states)
+        verdicts = np.array([reference.is_valid(q) for q in states])
+        wrong = int(sum(v != bound.is_valid(q) for q, v in zip(states, verdicts, strict=True)))
+        wrong_batched = int((bound.valid_many(states) != verdicts).sum())
+        excess, compared = proof_excess(world, random_states)
         stale = sum(reference.is_valid(q) != stateless_free(world, q, reference.tolerance_m) for q in random_states)
         wrong_edges = 0
         for q_a, q_b in edges:
@@ -157,11 +188,15 @@ def main(argv: list[str] | None = None) -> int:
             wrong_edges += not (same and reference.n_state_checks == bound.n_state_checks)
         row = {"states": len(states), "edges": len(edges), "disagreements": wrong, "edge_disagreements": wrong_edges,
                "reference_disagreements": stale, "unconfirmed_contacts": reference.n_unconfirmed_contacts,
-               "pybullet_states": bound.n_pybullet_states}  # fmt: skip
+               "pybullet_states": bound.n_pybullet_states, "batched_disagreements": wrong_batched,
+               "proven_collisions": bound.n_proven_collisions, "proofs_compared": compared,
+               "proof_excess_max_m": excess}  # fmt: skip
         rows[label] = row
         for k in ("states", "edges", "disagreements", "edge_disagreements", "reference_disagreements",
-                  "unconfirmed_contacts", "pybullet_states"):  # fmt: skip
+                  "unconfirmed_contacts", "pybullet_states", "batched_disagreements", "proven_collisions",
+                  "proofs_compared"):  # fmt: skip
             totals[k] += row[k]
+        totals["proof_excess_max_m"] = max(totals["proof_excess_max_m"], excess)
         totals["random_states"] += len(random_states)
         totals["edge_states"] += len(states) - len(random_states)
         print(label, json.dumps(row), flush=True)
@@ -169,7 +204,8 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(totals))
     if args.out:
         args.out.write_text(json.dumps({"totals": totals, "scenes": rows}, indent=2) + "\n", encoding="utf-8")
-    return 1 if totals["disagreements"] or totals["edge_disagreements"] else 0
+    failed = totals["disagreements"] or totals["edge_disagreements"] or totals["batched_disagreements"]
+    return 1 if failed or totals["proof_excess_max_m"] >= PROOF_SLACK_M else 0
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 
 Workloads, each repeated; the median is reported:
 
-* ``uniform``: ``is_valid`` on uniform random configurations within the joint bounds;
+* ``uniform``: ``is_valid`` on uniform random configurations within the joint bounds, one call per state;
+* ``batched``: the same states in one ``valid_many`` call (the PyBullet checker loops over ``is_valid``;
+  the bound-first checker decides the batch in one compiled call, PyBullet only for what it leaves);
 * ``edges``: ``check_motion`` on short random edges (``--edge-length``) from valid states, counting every
   state the checker resolved;
 * ``planner``: ``check_motion`` on the edges a psbirrt query checks in that scene (recorded once with the
@@ -73,6 +75,15 @@ def uniform_rates(checker: CollisionChecker, states: np.ndarray) -> Rates:
 
     def work() -> tuple[int, float]:
         return len(states), sum(checker.is_valid(q) for q in states) / len(states)
+
+    return _timed(work)
+
+
+def batched_rates(checker: CollisionChecker, states: np.ndarray) -> Rates:
+    """One ``valid_many`` call on ``states``; the fraction is of valid states."""
+
+    def work() -> tuple[int, float]:
+        return len(states), float(np.mean(checker.valid_many(states)))
 
     return _timed(work)
 
@@ -241,15 +252,18 @@ def main(argv: list[str] | None = None) -> int:
         }
         inputs: dict[str, object] = {
             "uniform": rng.uniform(world.lower, world.upper, size=(args.n, 7)),
+            "batched": None,
             "edges": random_edges(checkers["pybullet"], args.n, rng, args.edge_length),
             "planner": planner_edges(world, start, goal, args.seed),
         }
         checkers["bound"].is_valid(start)  # build the model (and load the kernels) outside the timing
+        checkers["bound"].valid_many(start[None])
         runs: dict[str, dict[str, list[Rates]]] = {k: {c: [] for c in checkers} for k in inputs}
         for rep in range(args.repeats):
             for name in list(checkers) if rep % 2 == 0 else list(checkers)[::-1]:
                 checker = checkers[name]
                 runs["uniform"][name].append(uniform_rates(checker, inputs["uniform"]))  # type: ignore[arg-type]
+                runs["batched"][name].append(batched_rates(checker, inputs["uniform"]))  # type: ignore[arg-type]
                 runs["edges"][name].append(edge_rates(checker, inputs["edges"]))  # type: ignore[arg-type]
                 runs["planner"][name].append(edge_rates(checker, inputs["planner"]))  # type: ignore[arg-type]
         row: dict[str, object] = {"self_collision_pairs": len(world.self_pairs), "held": world.attached is not None}

@@ -8,6 +8,12 @@ lower bounds of every tested pair's distance (:mod:`.statekernels`, on the model
   farther apart than that, so PyBullet would find no penetration (let alone one deeper than the
   tolerance). Along an edge, one evaluated state also clears its neighbours up to the distance its
   bounds leave after the motion bound between them (see :mod:`.statekernels`);
+* a state where the *inner* volumes of a tested pair (:mod:`.inscribed`: balls inside the moving part,
+  rounded primitives inside the obstacle) penetrate deeper than the tolerance plus
+  :data:`~tamp_cli.world.inscribed.PROOF_SLACK_M` collides: the pair's shapes penetrate at least that
+  deeply, so PyBullet would report it closer than ``-tolerance_m``, which breaks the tolerance rule and the
+  clearance rule alike (every need is at least ``-tolerance_m``); the proof is tried only where the bounds
+  did not clear the state;
 * every other state is checked by PyBullet exactly as the PyBullet checker checks it
   (:meth:`CollisionChecker._free`), in the same order (the far end first, then bisection), so the
   verdict of an edge and the first failing state are the PyBullet checker's.
@@ -31,7 +37,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet
 
-from tamp_cli.world import pb, statekernels
+from tamp_cli.world import pb, proofkernels, statekernels
 from tamp_cli.world.boundmodel import COVER_CELL_M, BoundModel, model_for
 from tamp_cli.world.clearance import DEFAULT_CLEARANCE_M, SEARCH_SLACK_M
 from tamp_cli.world.collision import (
@@ -42,6 +48,7 @@ from tamp_cli.world.collision import (
     CollisionChecker,
     edge_order,
 )
+from tamp_cli.world.inscribed import PROOF_SLACK_M, InnerArrays, inner_arrays
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -54,6 +61,8 @@ _DIST = pb.CONTACT_DISTANCE
 # The compiled kernels, typed loosely (numba's dispatchers declare no argument list).
 _edge_scan: Any = statekernels.edge_scan
 _state_radius: Any = statekernels.state_radius
+_proven_test: Any = proofkernels.proven_test
+_classify: Any = proofkernels.classify
 #: How a state the bounds do not clear is decided: ``pairs``, PyBullet's stateless ``getClosestPoints``
 #: on each uncleared pair; ``state``, the PyBullet checker's whole-state contact pass.
 EXACT_MODES = ("pairs", "state")
@@ -81,7 +90,10 @@ class BoundChecker(CollisionChecker):
     Attributes (beyond the PyBullet checker's):
         n_pybullet_states: states that went to PyBullet.
         n_bound_evaluations: states at which the bounds were evaluated.
+        n_proven_collisions: states the inner volumes proved colliding (no PyBullet query).
         cell_m: grid cell of the covering balls [m] (see :mod:`.covers`).
+        prove: whether collisions are proven from the inner volumes (False: PyBullet decides every state
+            the bounds do not clear, for comparison).
     """
 
     def __init__(
@@ -94,6 +106,7 @@ class BoundChecker(CollisionChecker):
         clearance_m: float = DEFAULT_CLEARANCE_M,
         cell_m: float = COVER_CELL_M,
         exact: str = "pairs",
+        prove: bool = True,
     ) -> None:
         super().__init__(
             world,
@@ -108,13 +121,17 @@ class BoundChecker(CollisionChecker):
         self.exact = exact
         self.n_pybullet_states = 0
         self.n_bound_evaluations = 0
+        self.n_proven_collisions = 0
+        self.prove = bool(prove)
         self._covered = np.zeros(64, dtype=np.bool_)
+        self._inner: tuple[BoundModel, InnerArrays] | None = None
 
     def reset_counters(self) -> None:
         """Zero every counter (the PyBullet checker's and :attr:`n_pybullet_states`, ...)."""
         super().reset_counters()
         self.n_pybullet_states = 0
         self.n_bound_evaluations = 0
+        self.n_proven_collisions = 0
 
     def clear_margin(self) -> float:
         """The bound [m] above which a pair is cleared now: :data:`CLEAR_MARGIN_M`, plus the clearance inside
@@ -134,6 +151,42 @@ class BoundChecker(CollisionChecker):
         ok = self._in_bounds(values) and self._free_bounded(q, values)
         self.time_in_checks_s += time.perf_counter() - t0
         return ok
+
+    def valid_many(self, states: np.ndarray) -> npt.NDArray[np.bool_]:
+        """``[is_valid(q) for q in states]`` for ``states`` (M, 7) [rad], as a bool array (M,): the bounds and
+        the collision proofs of every state in one compiled call, PyBullet only for the states they leave."""
+        t0 = time.perf_counter()
+        q_all = np.ascontiguousarray(states, dtype=np.float64).reshape(-1, 7)
+        m = len(q_all)
+        self.n_state_checks += m
+        try:
+            w = self.world
+            if self._base_key != (w.env_version, w.acm.version):
+                self._refresh_base()
+            if self._base_hits:
+                return np.zeros(m, dtype=np.bool_)
+            model = self.model()
+            if not model.ok or self.exact != "pairs":
+                each = np.zeros(m, dtype=np.bool_)
+                for i, q in enumerate(q_all):
+                    values = q.tolist()
+                    each[i] = self._in_bounds(values) and self._free_bounded(q, values)
+                return each
+            codes, firsts = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+            depth = self.tolerance_m + PROOF_SLACK_M if self.prove else math.inf
+            inner = tuple(self._inner_arrays(model))  # a plain tuple: numba unpacks it
+            margin = self.clear_margin()
+            _classify(q_all, self.lower, self.upper, margin, depth, model.args, model.scratch, inner, codes, firsts)
+            inside = np.all((q_all >= self.lower) & (q_all <= self.upper), axis=1)
+            self.n_bound_evaluations += int(inside.sum())
+            self.n_proven_collisions += int((inside & (codes == proofkernels.CODE_COLLIDES)).sum())
+            out: npt.NDArray[np.bool_] = codes == proofkernels.CODE_FREE
+            for i in np.flatnonzero(codes == proofkernels.CODE_UNDECIDED).tolist():
+                q = q_all[i]
+                out[i] = self._pairs_free(q, q.tolist(), model)
+            return out
+        finally:
+            self.time_in_checks_s += time.perf_counter() - t0
 
     def check_motion(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
         """True when the straight edge ``q_a`` -> ``q_b`` is free (``q_a`` is assumed valid); the verdict of
@@ -212,6 +265,12 @@ class BoundChecker(CollisionChecker):
         t = -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, margin, *model.args, *scratch)
         if t < 0:
             return True
+        if self.prove and _proven_test(
+            t, self.tolerance_m + PROOF_SLACK_M, model.args[12], model.args[3], model.args[4], model.args[11],
+            scratch[0], scratch[1], scratch[4], *self._inner_arrays(model),
+        ) >= 0:  # fmt: skip
+            self.n_proven_collisions += 1
+            return False
         self.n_pybullet_states += 1
         w = self.world
         w.set_joints(values)
@@ -230,6 +289,12 @@ class BoundChecker(CollisionChecker):
                     return False
             t = -1 - _state_radius(q, _ZERO_STEP, 0, t + 1, True, margin, *model.args, *scratch)
         return True
+
+    def _inner_arrays(self, model: BoundModel) -> InnerArrays:
+        """The inner volumes of ``model`` (built once per model)."""
+        if self._inner is None or self._inner[0] is not model:
+            self._inner = (model, inner_arrays(self.world, model.part_keys, model.unit_keys))
+        return self._inner[1]
 
     def _fallback(self, q_a: np.ndarray, q_b: np.ndarray, n: int, end: list[float]) -> bool:
         """The PyBullet checker's edge check (no bounds)."""

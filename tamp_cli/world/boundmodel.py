@@ -80,6 +80,7 @@ class BoundModel:
         n_tests: number of tested pairs.
         part_names: readable name of each part (for diagnostics).
         test_keys: each test's (body_a, link_a, body_b, link_b), as PyBullet names the pair.
+        part_keys / unit_keys: each part's and each obstacle unit's (body, link).
     """
 
     ok: bool
@@ -88,6 +89,8 @@ class BoundModel:
     n_tests: int
     part_names: list[str]
     test_keys: list[tuple[int, int, int, int]]
+    part_keys: list[tuple[int, int]]
+    unit_keys: list[tuple[int, int]]
 
 
 def _primitive(shape: tuple[object, ...]) -> tuple[int, FloatArray, float] | None:
@@ -337,7 +340,8 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
         body_a, link_a = parts[a][1], parts[a][2]
         body_b, link_b = units[b] if kind == 0 else (parts[b][1], parts[b][2])
         keys.append((body_a, link_a, body_b, link_b))
-    return BoundModel(bool(ok), args, scratch, len(tests), [p[0] for p in parts], keys)
+    part_keys = [(p[1], p[2]) for p in parts]
+    return BoundModel(bool(ok), args, scratch, len(tests), [p[0] for p in parts], keys, part_keys, units)
 
 
 def _bounding_centre(balls: Balls) -> FloatArray:

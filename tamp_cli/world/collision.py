@@ -135,6 +135,11 @@ class CollisionChecker:
         self.time_in_checks_s += time.perf_counter() - t0
         return ok
 
+    def valid_many(self, states: np.ndarray) -> np.ndarray:
+        """``[is_valid(q) for q in states]`` for ``states`` (M, 7) [rad], as a bool array (M,). The
+        bound-first checker decides the whole batch in one compiled call."""
+        return np.array([self.is_valid(q) for q in np.asarray(states, dtype=float).reshape(-1, 7)], dtype=bool)
+
     def check_motion(self, q_a: np.ndarray, q_b: np.ndarray) -> bool:
         """True when the straight edge ``q_a`` -> ``q_b`` is free (``q_a`` is assumed valid).
 
