@@ -39,6 +39,8 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Allowance for the error of PyBullet's distances and of the forward kinematics [m], at each sample.
 DISTANCE_NOISE_M = 1e-5
+#: States per prefilter pass over the edges' samples (larger batches sweep larger boxes, see :mod:`.prefilter`).
+_BOUND_BATCH = 512
 #: Bisection stops at this depth even if an interval is neither certified nor dense (then the edge fails).
 MAX_DEPTH = 24
 
@@ -120,11 +122,19 @@ class _Queries:
         )
         self.plan: Prefilter = plan_for(world, [q.key for q in self.queries], frozenset())
 
-    def clearance(self, states: FloatArray, wanted: npt.NDArray[np.intp], search: FloatArray) -> FloatArray:
+    def clearance(
+        self, states: FloatArray, wanted: npt.NDArray[np.intp], search: FloatArray, bounds: FloatArray | None = None
+    ) -> FloatArray:
         """Lower bounds [m] of the distances of queries ``wanted`` (Q,) at ``states`` (n, 7), shape (n, Q):
         exact up to each query's ``search`` distance (Q,) (nothing closer: ``search``). The world is left
-        at the last state where a query ran."""
-        lower = self.plan.lower_bounds(states)[:, wanted] - DISTANCE_NOISE_M
+        at the last state where a query ran.
+
+        ``bounds``: the prefilter's lower bounds of every query at ``states`` (n, n_queries), if already
+        computed. Which batch they came from does not change the result: a query whose bound reaches
+        ``search`` is at least that far, so measuring it would give ``search`` too."""
+        if bounds is None:
+            bounds = self.plan.lower_bounds(states)
+        lower = bounds[:, wanted] - DISTANCE_NOISE_M
         out = np.minimum(lower, search)
         client = self.world.client
         for k in np.flatnonzero((lower < search).any(axis=1)).tolist():
@@ -173,9 +183,11 @@ def certify_path(
     qs = _Queries(world, tolerance_m, base_tolerance_m)
     qs.plan.prepare(path[0])
     certificate = PathCertificate(True)
+    grids = [_grid(path[i], path[i + 1], resolution) for i in range(path.shape[0] - 1)]
+    bounds = _grid_bounds(qs, grids) if len(qs.moving) else [None] * len(grids)
     try:
         for i in range(path.shape[0] - 1):
-            edge = _certify_edge(qs, i, path[i], path[i + 1], resolution)
+            edge = _certify_edge(qs, i, path[i], path[i + 1], grids[i], bounds[i])
             certificate.edges.append(edge[0])
             if edge[1] is not None:
                 certificate.ok, certificate.failure = False, edge[1]
@@ -185,17 +197,41 @@ def certify_path(
     return certificate
 
 
+def _grid(q_a: FloatArray, q_b: FloatArray, resolution: float) -> FloatArray:
+    """The re-check's samples of the edge ``q_a`` -> ``q_b``, both ends included: (n + 1, 7) [rad]."""
+    n = max(1, math.ceil(float(np.linalg.norm(q_b - q_a)) / resolution))
+    states: FloatArray = q_a + (q_b - q_a) * (np.arange(n + 1) / n)[:, None]
+    return states
+
+
+def _grid_bounds(qs: _Queries, grids: list[FloatArray]) -> list[FloatArray | None]:
+    """The prefilter's lower bounds at every edge's samples, computed for many edges at once (batches of
+    about :data:`_BOUND_BATCH` states: one numpy pass instead of one per edge)."""
+    out: list[FloatArray | None] = []
+    start = 0
+    while start < len(grids):
+        stop, size = start, 0
+        while stop < len(grids) and (stop == start or size + len(grids[stop]) <= _BOUND_BATCH):
+            size += len(grids[stop])
+            stop += 1
+        bounds = qs.plan.lower_bounds(np.concatenate(grids[start:stop]))
+        rows = np.cumsum([len(g) for g in grids[start:stop]])[:-1]
+        out += np.split(bounds, rows)
+        start = stop
+    return out
+
+
 def _certify_edge(
-    qs: _Queries, index: int, q_a: FloatArray, q_b: FloatArray, resolution: float
+    qs: _Queries, index: int, q_a: FloatArray, q_b: FloatArray, states: FloatArray, bounds: FloatArray | None
 ) -> tuple[EdgeCertificate, PathCheck | None]:
+    """Certify one edge from its samples ``states`` (:func:`_grid`) and their prefilter bounds, if known."""
     cert = EdgeCertificate(index)
     moving = qs.moving
     if not len(moving):
         return cert, None
-    n = max(1, math.ceil(float(np.linalg.norm(q_b - q_a)) / resolution))
-    states = q_a + (q_b - q_a) * (np.arange(n + 1) / n)[:, None]
+    n = len(states) - 1
     step_motion = np.abs((q_b - q_a) / n) @ qs.weights[moving].T  # (Q,) motion bound of one grid interval
-    grid = qs.clearance(states, moving, step_motion + DISTANCE_NOISE_M)  # (n + 1, Q)
+    grid = qs.clearance(states, moving, step_motion + DISTANCE_NOISE_M, bounds)  # (n + 1, Q)
     tol = qs.tolerance[moving]
     # Work list: (start state, end state, clearances at both ends for the queries, query columns, motion, depth)
     work: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.intp], FloatArray, int]] = []
