@@ -177,6 +177,34 @@ def test_the_model_follows_the_world(shelf: World) -> None:
     assert model_for(shelf) is not key
 
 
+def test_models_are_kept_by_what_they_are_built_from(shelf: World) -> None:
+    """The same exemptions again give the kept model (not a rebuild); moving an obstacle or changing the
+    exemptions gives another one, and the checker's verdicts stay the PyBullet checker's throughout."""
+    bound, reference = BoundChecker(shelf), CollisionChecker(shelf)
+    q_a = np.array([-1.0, 0.6, 0.0, -1.2, 0.0, 1.8, 0.785])
+    q_b = q_a.copy()
+    q_b[0] = 1.0
+    first = model_for(shelf)
+    touch = gripper_touch("block", "test", "the fingers may touch the block")
+    with shelf.acm.allowing(touch):
+        allowed = model_for(shelf)
+        assert allowed is not first and allowed.n_tests < first.n_tests
+    assert model_for(shelf) is first  # the ACM's version moved on; what the model is built from did not
+    with shelf.acm.allowing(touch):
+        assert model_for(shelf) is allowed
+    shelf.set_object_pose("block", (0.45, -0.1, 0.5), (0.0, 0.0, 0.0, 1.0))
+    moved = model_for(shelf)
+    assert moved is not first
+    assert bound.check_motion(q_a, q_b) == reference.check_motion(q_a, q_b)
+    with shelf.acm.allowing(touch):
+        assert model_for(shelf) is not allowed
+        assert bound.check_motion(q_a, q_b) == reference.check_motion(q_a, q_b)
+    assert model_for(shelf) is moved
+    rng = np.random.default_rng(4)
+    for q in rng.uniform(shelf.lower, shelf.upper, (50, 7)):
+        assert bound.is_valid(q) == reference.is_valid(q)
+
+
 def test_ompl_planners_check_whole_edges_through_the_checker(world: World, home: np.ndarray) -> None:
     """OMPL's RRTConnect and PathSimplifier reach the checker's check_motion through the motion validator,
     and the path they return passes the independent re-check."""
