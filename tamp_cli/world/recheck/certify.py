@@ -235,11 +235,11 @@ def _certify_edge(
     tol = qs.tolerance[moving]
     # Work list: (start state, end state, clearances at both ends for the queries, query columns, motion, depth)
     work: list[tuple[FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.intp], FloatArray, int]] = []
-    for k in range(n):
-        cert.intervals += len(moving)
-        fail = np.flatnonzero(grid[k] + grid[k + 1] - step_motion <= -2 * tol + 2 * DISTANCE_NOISE_M)
-        if len(fail):
-            work.append((states[k], states[k + 1], grid[k, fail], grid[k + 1, fail], fail, step_motion[fail], 0))
+    cert.intervals += n * len(moving)
+    failing = grid[:-1] + grid[1:] - step_motion <= -2 * tol + 2 * DISTANCE_NOISE_M  # (n, Q), all intervals at once
+    for k in np.flatnonzero(failing.any(axis=1)).tolist():
+        fail = np.flatnonzero(failing[k])
+        work.append((states[k], states[k + 1], grid[k, fail], grid[k + 1, fail], fail, step_motion[fail], 0))
     while work:
         s_a, s_b, c_a, c_b, cols, motion, depth = work.pop()
         t = tol[cols]
