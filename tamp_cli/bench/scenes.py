@@ -138,4 +138,4 @@ def valid_state_fraction(
         if len(kept) >= samples:
             break
     kept = kept[:samples]
-    return float(np.mean([checker.is_valid(q) for q in kept])) if kept else 0.0
+    return float(np.mean(checker.valid_many(np.asarray(kept)))) if kept else 0.0

@@ -48,7 +48,7 @@ from tamp_cli.world.collision import (
     CollisionChecker,
     edge_order,
 )
-from tamp_cli.world.inscribed import PROOF_SLACK_M, InnerArrays, inner_arrays
+from tamp_cli.world.inscribed import PROOF_SLACK_M, inner_arrays
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -61,7 +61,7 @@ _DIST = pb.CONTACT_DISTANCE
 # The compiled kernels, typed loosely (numba's dispatchers declare no argument list).
 _edge_scan: Any = statekernels.edge_scan
 _state_radius: Any = statekernels.state_radius
-_proven_test: Any = proofkernels.proven_test
+_proven_state: Any = proofkernels.proven_state
 _classify: Any = proofkernels.classify
 #: How a state the bounds do not clear is decided: ``pairs``, PyBullet's stateless ``getClosestPoints``
 #: on each uncleared pair; ``state``, the PyBullet checker's whole-state contact pass.
@@ -124,7 +124,7 @@ class BoundChecker(CollisionChecker):
         self.n_proven_collisions = 0
         self.prove = bool(prove)
         self._covered = np.zeros(64, dtype=np.bool_)
-        self._inner: tuple[BoundModel, InnerArrays] | None = None
+        self._inner: tuple[BoundModel, tuple[npt.NDArray[np.generic], ...]] | None = None
 
     def reset_counters(self) -> None:
         """Zero every counter (the PyBullet checker's and :attr:`n_pybullet_states`, ...)."""
@@ -174,7 +174,7 @@ class BoundChecker(CollisionChecker):
                 return each
             codes, firsts = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
             depth = self.tolerance_m + PROOF_SLACK_M if self.prove else math.inf
-            inner = tuple(self._inner_arrays(model))  # a plain tuple: numba unpacks it
+            inner = self._inner_arrays(model)
             margin = self.clear_margin()
             _classify(q_all, self.lower, self.upper, margin, depth, model.args, model.scratch, inner, codes, firsts)
             inside = np.all((q_all >= self.lower) & (q_all <= self.upper), axis=1)
@@ -182,8 +182,9 @@ class BoundChecker(CollisionChecker):
             self.n_proven_collisions += int((inside & (codes == proofkernels.CODE_COLLIDES)).sum())
             out: npt.NDArray[np.bool_] = codes == proofkernels.CODE_FREE
             for i in np.flatnonzero(codes == proofkernels.CODE_UNDECIDED).tolist():
-                q = q_all[i]
-                out[i] = self._pairs_free(q, q.tolist(), model)
+                q, t = q_all[i], int(firsts[i])
+                _state_radius(q, _ZERO_STEP, 0, t, False, margin, *model.args, *model.scratch)  # pose q again
+                out[i] = self._query_pairs(q, q.tolist(), model, t, margin)
             return out
         finally:
             self.time_in_checks_s += time.perf_counter() - t0
@@ -265,12 +266,16 @@ class BoundChecker(CollisionChecker):
         t = -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, margin, *model.args, *scratch)
         if t < 0:
             return True
-        if self.prove and _proven_test(
-            t, self.tolerance_m + PROOF_SLACK_M, model.args[12], model.args[3], model.args[4], model.args[11],
-            scratch[0], scratch[1], scratch[4], *self._inner_arrays(model),
-        ) >= 0:  # fmt: skip
+        if self.prove and _proven_state(q, t, margin, self.tolerance_m + PROOF_SLACK_M, model.args, scratch,
+                                        self._inner_arrays(model)) >= 0:  # fmt: skip
             self.n_proven_collisions += 1
             return False
+        return self._query_pairs(q, values, model, t, margin)
+
+    def _query_pairs(self, q: np.ndarray, values: list[float], model: BoundModel, t: int, margin: float) -> bool:
+        """PyBullet's verdict on the pairs the bounds do not clear at ``q``, the first being test ``t`` (its
+        frames in ``model.scratch``, from the scan that found ``t``)."""
+        scratch = model.scratch
         self.n_pybullet_states += 1
         w = self.world
         w.set_joints(values)
@@ -290,10 +295,10 @@ class BoundChecker(CollisionChecker):
             t = -1 - _state_radius(q, _ZERO_STEP, 0, t + 1, True, margin, *model.args, *scratch)
         return True
 
-    def _inner_arrays(self, model: BoundModel) -> InnerArrays:
-        """The inner volumes of ``model`` (built once per model)."""
+    def _inner_arrays(self, model: BoundModel) -> tuple[npt.NDArray[np.generic], ...]:
+        """The inner volumes of ``model`` as a plain tuple (numba unpacks no named tuple), built once per model."""
         if self._inner is None or self._inner[0] is not model:
-            self._inner = (model, inner_arrays(self.world, model.part_keys, model.unit_keys))
+            self._inner = (model, tuple(inner_arrays(self.world, model.part_keys, model.unit_keys)))
         return self._inner[1]
 
     def _fallback(self, q_a: np.ndarray, q_b: np.ndarray, n: int, end: list[float]) -> bool:

@@ -156,35 +156,44 @@ def _world_balls(part_i, rot, org, in_part, in_ball, in_wc):
 
 
 @njit(cache=True)
-def proven_test(first, depth, tests, part_i, part_f, unit_f, rot, org, bc, in_part, in_ball, in_unit, in_kind, in_f,
+def _test_depth(t, need, tests, part_i, part_f, unit_f, rot, org, bc, x, in_part, in_ball, in_unit, in_kind, in_f,
                 in_wc, in_poly_part, in_poly, in_poly_g, in_vert, in_plane):  # fmt: skip
-    """The first test, from ``first`` on (cyclically), whose inner volumes penetrate deeper than ``depth``
-    [m] at the posed frames ``rot`` / ``org`` (``bc``: the parts' bounding-ball centres, from the same
-    posing); -1 when none does. Tests whose bounding volumes are apart are skipped."""
-    _world_balls(part_i, rot, org, in_part, in_ball, in_wc)
+    """Test ``t``'s proven penetration depth [m] at the posed frames (``in_wc`` filled), returning once it
+    exceeds ``need``; -1e300 when the test's bounding volumes are apart (nothing can penetrate)."""
+    kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
+    if kind == 0:
+        gx = max(unit_f[b, 0] - bc[a, 0], bc[a, 0] - unit_f[b, 3], 0.0)
+        gy = max(unit_f[b, 1] - bc[a, 1], bc[a, 1] - unit_f[b, 4], 0.0)
+        gz = max(unit_f[b, 2] - bc[a, 2], bc[a, 2] - unit_f[b, 5], 0.0)
+        if math.sqrt(gx * gx + gy * gy + gz * gz) > part_f[a, 3]:
+            return -1e300
+        return _obstacle_depth(a, b, need, part_i, rot, org, in_part, in_ball, in_wc, in_unit, in_kind, in_f,
+                               in_poly_part, in_poly, in_poly_g, in_vert)  # fmt: skip
+    gx, gy, gz = bc[a, 0] - bc[b, 0], bc[a, 1] - bc[b, 1], bc[a, 2] - bc[b, 2]
+    if math.sqrt(gx * gx + gy * gy + gz * gz) > part_f[a, 3] + part_f[b, 3]:
+        return -1e300
+    return _pair_depth(a, b, need, part_i, rot, org, in_part, in_ball, in_wc, in_poly_part, in_poly, in_poly_g,
+                       in_vert, in_plane, x)  # fmt: skip
+
+
+@njit(cache=True)
+def proven_state(q, first, margin, depth, model, scratch, inner):
+    """The first test not cleared at ``q`` whose inner volumes penetrate deeper than ``depth`` [m], or -1.
+
+    ``scratch`` holds ``q``'s frames (posed by the ``state_radius`` call that found ``first``, the first test
+    not cleared above ``margin``); the tests are tried in order, each uncleared one found by resuming that
+    scan, so only tests the bounds cannot clear are ever tried."""
+    tests, part_i, part_f, unit_f = model[12], model[3], model[4], model[11]
+    rot, org, bc = scratch[0], scratch[1], scratch[4]
+    _world_balls(part_i, rot, org, inner[0], inner[1], inner[5])
     x = np.empty(3)
-    n = tests.shape[0]
-    for s in range(n):
-        t = first + s
-        if t >= n:
-            t -= n
-        kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
-        if kind == 0:
-            gx = max(unit_f[b, 0] - bc[a, 0], bc[a, 0] - unit_f[b, 3], 0.0)
-            gy = max(unit_f[b, 1] - bc[a, 1], bc[a, 1] - unit_f[b, 4], 0.0)
-            gz = max(unit_f[b, 2] - bc[a, 2], bc[a, 2] - unit_f[b, 5], 0.0)
-            if math.sqrt(gx * gx + gy * gy + gz * gz) > part_f[a, 3]:
-                continue
-            if _obstacle_depth(a, b, depth, part_i, rot, org, in_part, in_ball, in_wc, in_unit, in_kind, in_f,
-                               in_poly_part, in_poly, in_poly_g, in_vert) > depth:  # fmt: skip
-                return t
-        else:
-            gx, gy, gz = bc[a, 0] - bc[b, 0], bc[a, 1] - bc[b, 1], bc[a, 2] - bc[b, 2]
-            if math.sqrt(gx * gx + gy * gy + gz * gz) > part_f[a, 3] + part_f[b, 3]:
-                continue
-            if _pair_depth(a, b, depth, part_i, rot, org, in_part, in_ball, in_wc, in_poly_part, in_poly, in_poly_g,
-                           in_vert, in_plane, x) > depth:  # fmt: skip
-                return t
+    zero = np.zeros(q.shape[0])
+    t = first
+    while t >= 0:
+        if _test_depth(t, depth, tests, part_i, part_f, unit_f, rot, org, bc, x, *inner) > depth:
+            return t
+        r = state_radius(q, zero, 0, t + 1, True, margin, *model, *scratch)
+        t = -1 if r >= 0 else -1 - r
     return -1
 
 
@@ -217,8 +226,6 @@ def classify(states, lower, upper, margin, depth, model, scratch, inner, codes, 
     ``model`` and ``scratch`` are a bound model's ``args`` and ``scratch``, ``inner`` its
     :class:`~tamp_cli.world.inscribed.InnerArrays` as a plain tuple."""
     zero = np.zeros(states.shape[1])
-    tests, part_i, part_f, unit_f = model[12], model[3], model[4], model[11]
-    rot, org, bc = scratch[0], scratch[1], scratch[4]
     for i in range(states.shape[0]):
         q = states[i]
         inside = True
@@ -234,7 +241,7 @@ def classify(states, lower, upper, margin, depth, model, scratch, inner, codes, 
             codes[i] = CODE_FREE
             continue
         t = -1 - r
-        if proven_test(t, depth, tests, part_i, part_f, unit_f, rot, org, bc, *inner) >= 0:
+        if proven_state(q, t, margin, depth, model, scratch, inner) >= 0:
             codes[i] = CODE_COLLIDES
         else:
             codes[i] = CODE_UNDECIDED
