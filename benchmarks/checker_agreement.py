@@ -8,11 +8,13 @@ shipped sample, ``$TAMP_MBM_DIR`` or ``--mbm``; ``--problems`` per set). States 
   with the PyBullet checker, and the edges themselves (verdict and first failing state).
 
 Each state gets ``is_valid`` from both checkers, and the bound-first checker's ``valid_many`` on all of a
-scene's states at once; any difference is a disagreement (``disagreements``, ``batched_disagreements``).
-The inner bound's proofs are checked against PyBullet directly too: on every random state, each pair the
-inner volumes prove penetrating is measured with ``getClosestPoints``, and ``proof_excess_max_m`` is the
-largest amount by which a proven depth exceeded PyBullet's (it must stay below the proof slack, 1 mm; it
-is what the slack is for). The stale-contact
+scene's states at once, once by the tolerance rule and once by the clearance rule of a motion from the
+scene's start to its goal (docs/safety.md, "The planning clearance"), and every edge ``check_motion`` the
+same two ways; any difference is a disagreement (``disagreements``, ``batched_disagreements``; states and
+edges count twice). The inner bound's proofs are checked against PyBullet directly too: on every random
+state, each pair the inner volumes prove penetrating is measured with ``getClosestPoints``, and
+``proof_excess_max_m`` is the largest amount by which a proven depth exceeded PyBullet's (it must stay
+below the proof slack, 1 mm; it is what the slack is for). The stale-contact
 pitfall is checked too: on every random state, the PyBullet checker is compared with a stateless
 reference that measures every tested pair with ``getClosestPoints`` (``reference_disagreements``), and its
 ``n_unconfirmed_contacts`` (contacts the confirmation removed) is reported.
@@ -29,6 +31,7 @@ import json
 import sys
 import time
 from collections.abc import Iterator
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
@@ -176,18 +179,24 @@ def main(argv: list[str] | None = None) -> int:
         reference, bound = CollisionChecker(world), BoundChecker(world)
         random_states = rng.uniform(world.lower, world.upper, (args.random, 7))
         states = np.concatenate([random_states, edge_states(edges, reference.resolution)])
-        verdicts = np.array([reference.is_valid(q) for q in states])
-        wrong = int(sum(v != bound.is_valid(q) for q, v in zip(states, verdicts, strict=True)))
-        wrong_batched = int((bound.valid_many(states) != verdicts).sum())
         excess, compared = proof_excess(world, random_states)
         stale = sum(reference.is_valid(q) != stateless_free(world, q, reference.tolerance_m) for q in random_states)
-        wrong_edges = 0
-        for q_a, q_b in edges:
-            reference.n_state_checks = bound.n_state_checks = 0
-            same = reference.check_motion(q_a, q_b) == bound.check_motion(q_a, q_b)
-            wrong_edges += not (same and reference.n_state_checks == bound.n_state_checks)
-        row = {"states": len(states), "edges": len(edges), "disagreements": wrong, "edge_disagreements": wrong_edges,
-               "reference_disagreements": stale, "unconfirmed_contacts": reference.n_unconfirmed_contacts,
+        wrong = wrong_batched = wrong_edges = 0
+        for inside in (False, True):  # the tolerance rule, then the clearance rule of a motion start -> goal
+            with ExitStack() as motion:
+                if inside:
+                    motion.enter_context(reference.motion(start, goal))
+                    motion.enter_context(bound.motion(start, goal))
+                verdicts = np.array([reference.is_valid(q) for q in states])
+                wrong += int(sum(v != bound.is_valid(q) for q, v in zip(states, verdicts, strict=True)))
+                wrong_batched += int((bound.valid_many(states) != verdicts).sum())
+                for q_a, q_b in edges:
+                    reference.n_state_checks = bound.n_state_checks = 0
+                    same = reference.check_motion(q_a, q_b) == bound.check_motion(q_a, q_b)
+                    wrong_edges += not (same and reference.n_state_checks == bound.n_state_checks)
+        row = {"states": 2 * len(states), "edges": 2 * len(edges), "disagreements": wrong,
+               "edge_disagreements": wrong_edges, "reference_disagreements": stale,
+               "unconfirmed_contacts": reference.n_unconfirmed_contacts,
                "pybullet_states": bound.n_pybullet_states, "batched_disagreements": wrong_batched,
                "proven_collisions": bound.n_proven_collisions, "proofs_compared": compared,
                "proof_excess_max_m": excess}  # fmt: skip
