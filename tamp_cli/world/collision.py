@@ -171,12 +171,14 @@ class CollisionChecker:
     @contextmanager
     def motion(self, *endpoints: np.ndarray) -> Iterator[None]:
         """Within the block, states are judged by the clearance rule for a motion between ``endpoints``
-        (each (7,) [rad]; none: the clearance for every pair). See :meth:`begin_motion`."""
+        (each (7,) [rad]; none: the clearance for every pair). See :meth:`begin_motion`. Afterwards the rule
+        in force before the block holds again (an enclosing motion's, or the tolerance rule)."""
+        outer = self._needs
         self.begin_motion(*endpoints)
         try:
             yield
         finally:
-            self.end_motion()
+            self._needs = outer
 
     def begin_motion(self, *endpoints: np.ndarray) -> None:
         """Judge states by the clearance rule from now on: every tested pair must keep its need, the
