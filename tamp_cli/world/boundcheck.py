@@ -213,7 +213,9 @@ class BoundChecker(CollisionChecker):
             order, wants = _order_arrays(n)
             covered, pos, margin = self._covered, 0, self.clear_margin()
             while True:
-                pos, evaluations = _edge_scan(a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered)
+                pos, evaluations = _edge_scan(
+                    a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered, *model.motion
+                )
                 self.n_bound_evaluations += int(evaluations)
                 if pos < 0:
                     break

@@ -82,6 +82,8 @@ class BoundModel:
         part_names: readable name of each part (for diagnostics).
         test_keys: each test's (body_a, link_a, body_b, link_b), as PyBullet names the pair.
         part_keys / unit_keys: each part's and each obstacle unit's (body, link).
+        motion: the motion arrays of :func:`~tamp_cli.world.statekernels.edge_radius` (joint axes, which
+            joints lie beyond which) and their scratch, in its order.
     """
 
     ok: bool
@@ -92,6 +94,7 @@ class BoundModel:
     test_keys: list[tuple[int, int, int, int]]
     part_keys: list[tuple[int, int]]
     unit_keys: list[tuple[int, int]]
+    motion: tuple[npt.NDArray[np.generic], ...] = ()
 
 
 def _primitive(shape: tuple[object, ...]) -> tuple[int, FloatArray, float] | None:
@@ -341,8 +344,29 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
         body_a, link_a = parts[a][1], parts[a][2]
         body_b, link_b = units[b] if kind == 0 else (parts[b][1], parts[b][2])
         keys.append((body_a, link_a, body_b, link_b))
+    motion = (*_joint_axes(kin), np.zeros((len(parts), 7)), np.zeros((len(parts), 7)), np.zeros(len(parts), bool))
     part_keys = [(p[1], p[2]) for p in parts]
-    return BoundModel(bool(ok), args, scratch, len(tests), [p[0] for p in parts], keys, part_keys, units)
+    return BoundModel(bool(ok), args, scratch, len(tests), [p[0] for p in parts], keys, part_keys, units, motion)
+
+
+def _joint_axes(kin: Kinematics) -> tuple[IntArray, FloatArray, FloatArray]:
+    """For each arm joint column: the frame whose origin its axis passes through, the unit axis in that
+    frame, and which columns lie beyond it (``distal[j, i]``: joint i's frame descends from joint j's)."""
+    n_cols = 7
+    axis_i = np.zeros(n_cols, dtype=np.int64)
+    axis_f = np.zeros((n_cols, 3))
+    frame_of = {kin.column[f]: f for f in range(len(kin.column)) if kin.column[f] >= 0}
+    for col, f in frame_of.items():
+        axis_i[col] = f
+        axis_f[col] = kin.axis[f] / np.linalg.norm(kin.axis[f])
+    distal = np.zeros((n_cols, n_cols))
+    for i, f in frame_of.items():
+        p = kin.parent[f]
+        while p != 0:
+            if kin.column[p] >= 0:
+                distal[kin.column[p], i] = 1.0
+            p = kin.parent[p]
+    return axis_i, axis_f, distal
 
 
 def _bounding_centre(balls: Balls) -> FloatArray:

@@ -20,6 +20,22 @@ moves by ``dstep`` [rad] per joint: ``sum_j dstep_j R_j`` over the joints that m
 other (each point turns about each axis by at most that angle times its distance from it). A lower bound
 ``lb`` at a state then holds, less ``k mu``, at every state ``k`` steps away along a straight edge: the
 state and ``floor((lb - margin) / mu)`` neighbours on each side are free.
+
+:func:`edge_radius` (used along edges) also bounds the motion *at the evaluated state* (Schwarzer, Saha &
+Latombe, "Adaptive dynamic collision checking for single and multiple articulated robots in complex
+environments", IEEE T-RO 21(3), 2005, doi:10.1109/TRO.2004.840912). With the *motion arrays*
+
+* ``axis_i`` (7,) int / ``axis_f`` (7, 3): the frame whose origin lies on each arm joint's axis, and the
+  axis (unit) in that frame;
+* ``distal`` (7, 7): ``distal[j, i]`` is 1 when joint i lies between joint j and the end of the chain;
+* ``dj``, ``gj`` (P, 7) and ``done`` (P,): scratch;
+
+``dj[p, j]`` = the distance of part p's bounding ball centre from joint j's axis at the state plus its
+radius (at most ``R_j``) bounds every point's distance from the axis there, and ``gj[p, j]`` =
+``sum_i distal[j, i] dstep_i R_i`` bounds how fast that distance grows per step (only the joints between j
+and the part move a point relative to j's axis). ``k`` steps away a test's sides approach by at most
+``min(k mu, k b + k^2 a)`` with ``b = sum_j dstep_j dj`` and ``a = sum_j dstep_j gj / 2`` over the test's
+joints (the integral of the speed bound ``sum_j dstep_j (dj + t gj)``). Proof: ``docs/planners.md``.
 """
 
 from __future__ import annotations
@@ -42,6 +58,8 @@ from tamp_cli.world.kernels import (
 
 #: A covering-ball bound good for fewer than this many steps is refined by GJK.
 GJK_BELOW_STEPS = 6
+#: Added to a distance from a joint axis [m]: the calibrated kinematics' tolerance (1 µm) and rounding.
+AXIS_SLACK_M = 2e-6
 
 
 @njit(cache=True)
@@ -175,6 +193,160 @@ def _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose,
 
 
 @njit(cache=True)
+def _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj):
+    """Fill ``dj[p]`` and ``gj[p]`` at the posed state (see the module docstring)."""
+    for j in range(7):
+        if part_r[p, j] == 0.0:
+            dj[p, j] = 0.0
+            gj[p, j] = 0.0
+            continue
+        f = axis_i[j]
+        ux = rot[f, 0, 0] * axis_f[j, 0] + rot[f, 0, 1] * axis_f[j, 1] + rot[f, 0, 2] * axis_f[j, 2]
+        uy = rot[f, 1, 0] * axis_f[j, 0] + rot[f, 1, 1] * axis_f[j, 1] + rot[f, 1, 2] * axis_f[j, 2]
+        uz = rot[f, 2, 0] * axis_f[j, 0] + rot[f, 2, 1] * axis_f[j, 1] + rot[f, 2, 2] * axis_f[j, 2]
+        vx, vy, vz = bc[p, 0] - org[f, 0], bc[p, 1] - org[f, 1], bc[p, 2] - org[f, 2]
+        along = vx * ux + vy * uy + vz * uz
+        wx, wy, wz = vx - along * ux, vy - along * uy, vz - along * uz
+        d = math.sqrt(wx * wx + wy * wy + wz * wz) + part_f[p, 3] + AXIS_SLACK_M
+        dj[p, j] = min(d, part_r[p, j])
+        g = 0.0
+        for i in range(7):
+            if distal[j, i] != 0.0:
+                g += dstep[i] * part_r[p, i]
+        gj[p, j] = g
+
+
+@njit(cache=True)
+def _steps_within(gap, mu, b, a):
+    """The most steps ``k`` with ``min(k mu, k b + k^2 a) <= gap`` (``gap`` >= 0), as a float."""
+    best = math.floor(gap / mu) if mu > 0.0 else 1e18
+    if a > 0.0:
+        k = math.floor((math.sqrt(b * b + 4.0 * a * gap) - b) / (2.0 * a))
+    elif b > 0.0:
+        k = math.floor(gap / b)
+    else:
+        k = 1e18
+    while k > 0 and k * b + k * k * a > gap:
+        k -= 1  # rounding of the root
+    return max(best, k)
+
+
+@njit(cache=True)
+def _radius(
+    q,
+    dstep,
+    want,
+    start,
+    posed,
+    margin,
+    base,
+    steps_i,
+    steps_c,
+    part_i,
+    part_f,
+    part_r,
+    ball,
+    piece_i,
+    piece_f,
+    verts,
+    unit_i,
+    unit_f,
+    tests,
+    rot,
+    org,
+    pose,
+    wc,
+    bc,
+    mu_p,
+    w,
+    g,
+    hint,
+    tight,
+    axis_i,
+    axis_f,
+    distal,
+    dj,
+    gj,
+    done,
+):
+    """:func:`state_radius`, with the state's own motion bound when ``tight`` (see :func:`edge_radius`)."""
+    if not posed:
+        _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
+    n_parts = part_i.shape[0]
+    for p in range(n_parts):
+        m = 0.0
+        for j in range(7):
+            m += dstep[j] * part_r[p, j]
+        mu_p[p] = m
+        if tight:
+            done[p] = False
+    radius = want
+    for t in range(start, tests.shape[0]):
+        kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
+        if kind == 0:
+            mu = mu_p[a]
+        else:
+            mu = 0.0
+            for j in range(7):
+                if part_r[b, j] == 0.0:
+                    mu += dstep[j] * part_r[a, j]
+                elif part_r[a, j] == 0.0:
+                    mu += dstep[j] * part_r[b, j]
+        need = margin + mu * radius
+        # Level 0, inline: the bounding balls (against the obstacle's AABB).
+        if kind == 0:
+            gx = max(unit_f[b, 0] - bc[a, 0], bc[a, 0] - unit_f[b, 3], 0.0)
+            gy = max(unit_f[b, 1] - bc[a, 1], bc[a, 1] - unit_f[b, 4], 0.0)
+            gz = max(unit_f[b, 2] - bc[a, 2], bc[a, 2] - unit_f[b, 5], 0.0)
+            lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3]
+        else:
+            gx, gy, gz = bc[a, 0] - bc[b, 0], bc[a, 1] - bc[b, 1], bc[a, 2] - bc[b, 2]
+            lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3] - part_f[b, 3]
+        if lb >= need:
+            continue
+        # The motion bound at this state: ``k b + k^2 a`` for k steps.
+        lin = 0.0
+        quad = 0.0
+        if tight and mu > 0.0:
+            for p in (a, b) if kind == 1 else (a, a):
+                if not done[p]:
+                    _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj)
+                    done[p] = True
+            for j in range(7):
+                if kind == 0 or part_r[b, j] == 0.0:
+                    lin += dstep[j] * dj[a, j]
+                    quad += dstep[j] * gj[a, j]
+                elif part_r[a, j] == 0.0:
+                    lin += dstep[j] * dj[b, j]
+                    quad += dstep[j] * gj[b, j]
+            quad *= 0.5
+            need = margin + min(mu * radius, lin * radius + quad * radius * radius)
+            if lb >= need:
+                continue
+        else:
+            lin = mu
+        few = min(radius, GJK_BELOW_STEPS)
+        need_gjk = margin + min(mu * few, lin * few + quad * few * few)
+        if kind == 0:
+            lb = _obstacle_bound(
+                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
+                unit_i, unit_f, w, g, hint, t,
+            )  # fmt: skip
+        else:
+            lb = _pair_bound(
+                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g,
+                hint, t,
+            )  # fmt: skip
+        if not lb > margin:
+            return -(t + 1)
+        if mu > 0.0 and lb < need:
+            steps = _steps_within(lb - margin, mu, lin, quad)
+            if steps < radius:
+                radius = int(steps)
+    return radius
+
+
+@njit(cache=True)
 def state_radius(
     q,
     dstep,
@@ -208,57 +380,74 @@ def state_radius(
     """How many steps of ``dstep`` [rad] (per joint) around ``q`` are proven free, at most ``want``, from the
     tests ``start`` on; ``-(t + 1)`` when ``q`` itself is not, test ``t`` being the first whose bound is at
     most ``margin``. ``rot`` .. ``g`` are scratch (``pose`` holds the fixed pieces' poses); with ``posed``
-    they already hold ``q``'s frames (a previous call at the same state)."""
-    if not posed:
-        _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
-    n_parts = part_i.shape[0]
-    for p in range(n_parts):
-        m = 0.0
+    they already hold ``q``'s frames (a previous call at the same state). The motion bound is the
+    configuration-independent one (``mu``)."""
+    no_f = np.zeros((1, 7))
+    return _radius(
+        q, dstep, want, start, posed, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
+        piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
+        False, np.zeros(1, dtype=np.int64), no_f, no_f, no_f, no_f, np.zeros(1, dtype=np.bool_),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def edge_radius(
+    q,
+    dstep,
+    want,
+    margin,
+    base,
+    steps_i,
+    steps_c,
+    part_i,
+    part_f,
+    part_r,
+    ball,
+    piece_i,
+    piece_f,
+    verts,
+    unit_i,
+    unit_f,
+    tests,
+    rot,
+    org,
+    pose,
+    wc,
+    bc,
+    mu_p,
+    w,
+    g,
+    hint,
+    axis_i,
+    axis_f,
+    distal,
+    dj,
+    gj,
+    done,
+):
+    """:func:`state_radius` from the first test, with the motion bound of the state itself (the module
+    docstring): the radius it proves is never smaller, and usually several times larger."""
+    return _radius(
+        q, dstep, want, 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
+        piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
+        True, axis_i, axis_f, distal, dj, gj, done,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def part_motion(q, dstep, k, base, steps_i, steps_c, part_i, part_f, part_r, ball, rot, org, pose, wc, bc, axis_i,
+                axis_f, distal, dj, gj, out):  # fmt: skip
+    """``out[p]``: the bound [m] :func:`edge_radius` uses on how far any point of part p moves in the world
+    within ``k`` steps of ``dstep`` [rad] from ``q`` (tests of the bound)."""
+    _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
+    for p in range(part_i.shape[0]):
+        _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj)
+        mu = lin = quad = 0.0
         for j in range(7):
-            m += dstep[j] * part_r[p, j]
-        mu_p[p] = m
-    radius = want
-    for t in range(start, tests.shape[0]):
-        kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
-        if kind == 0:
-            mu = mu_p[a]
-        else:
-            mu = 0.0
-            for j in range(7):
-                if part_r[b, j] == 0.0:
-                    mu += dstep[j] * part_r[a, j]
-                elif part_r[a, j] == 0.0:
-                    mu += dstep[j] * part_r[b, j]
-        need = margin + mu * radius
-        # Level 0, inline: the bounding balls (against the obstacle's AABB).
-        if kind == 0:
-            gx = max(unit_f[b, 0] - bc[a, 0], bc[a, 0] - unit_f[b, 3], 0.0)
-            gy = max(unit_f[b, 1] - bc[a, 1], bc[a, 1] - unit_f[b, 4], 0.0)
-            gz = max(unit_f[b, 2] - bc[a, 2], bc[a, 2] - unit_f[b, 5], 0.0)
-            lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3]
-        else:
-            gx, gy, gz = bc[a, 0] - bc[b, 0], bc[a, 1] - bc[b, 1], bc[a, 2] - bc[b, 2]
-            lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3] - part_f[b, 3]
-        if lb >= need:
-            continue
-        need_gjk = margin + mu * min(radius, GJK_BELOW_STEPS)
-        if kind == 0:
-            lb = _obstacle_bound(
-                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
-                unit_i, unit_f, w, g, hint, t,
-            )  # fmt: skip
-        else:
-            lb = _pair_bound(
-                a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts, w, g,
-                hint, t,
-            )  # fmt: skip
-        if not lb > margin:
-            return -(t + 1)
-        if mu > 0.0 and lb < need:
-            steps = math.floor((lb - margin) / mu)
-            if steps < radius:
-                radius = steps
-    return radius
+            mu += dstep[j] * part_r[p, j]
+            lin += dstep[j] * dj[p, j]
+            quad += dstep[j] * gj[p, j]
+        out[p] = min(mu * k, lin * k + 0.5 * quad * k * k)
 
 
 @njit(cache=True)
@@ -293,6 +482,12 @@ def edge_scan(
     g,
     hint,
     covered,
+    axis_i,
+    axis_f,
+    distal,
+    dj,
+    gj,
+    done,
 ):
     """Walk the states of the edge ``qa -> qb`` (cut into ``n`` steps) in ``order`` from position ``start``
     and return (the position of the first state the bounds do not clear, or -1; bound evaluations).
@@ -322,9 +517,10 @@ def edge_scan(
             f = k / n
             for i in range(dof):
                 q[i] = qa[i] + f * (qb[i] - qa[i])
-        r = state_radius(
-            q, dstep, wants[pos], 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball,
-            piece_i, piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
+        r = edge_radius(
+            q, dstep, wants[pos], margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
+            piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint, axis_i, axis_f,
+            distal, dj, gj, done,
         )  # fmt: skip
         evaluations += 1
         if r < 0:

@@ -1,0 +1,127 @@
+"""The configuration-dependent motion bound of :func:`~tamp_cli.world.statekernels.edge_radius`: no point
+of any part moves farther than it says, and the radius it proves never clears a colliding state."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+import pytest
+
+from tamp_cli.world import pb
+from tamp_cli.world.boundmodel import model_for
+from tamp_cli.world.collision import CollisionChecker
+from tamp_cli.world.statekernels import edge_radius, part_motion, state_radius
+from tamp_cli.world.world import World
+
+from .conftest import tray_grasp
+
+
+def _part_points(world: World, rng: np.random.Generator) -> list[tuple[int, np.ndarray]]:
+    """For every moving part: its frame and points of its geometry in that frame (hull vertices, and points
+    spread through its covering balls)."""
+    model = model_for(world)
+    part_i, ball, piece_i, verts = model.args[3], model.args[6], model.args[7], model.args[9]
+    out = []
+    for frame, b0, b1, c0, c1 in part_i.tolist():
+        if frame == 0:
+            continue  # the fixed base
+        pts = [verts[piece_i[c, 2] : piece_i[c, 3]] for c in range(c0, c1)]
+        for centre_r in ball[b0:b1]:
+            d = rng.normal(size=(8, 3))
+            d *= (rng.uniform(size=(8, 1)) * centre_r[3]) / np.linalg.norm(d, axis=1, keepdims=True)
+            pts.append(centre_r[:3] + d)
+        out.append((frame, np.vstack(pts)))
+    return out
+
+
+def _frame(world: World, frame: int) -> tuple[np.ndarray, np.ndarray]:
+    """PyBullet's rotation and origin of kernel frame ``frame`` (link ``frame - 1``) at the current pose."""
+    s = pybullet.getLinkState(world.robot, frame - 1, computeForwardKinematics=1, physicsClientId=world.client)
+    rot = np.asarray(pybullet.getMatrixFromQuaternion(s[pb.LINK_FRAME_ORIENTATION])).reshape(3, 3)
+    return rot, np.asarray(s[pb.LINK_FRAME_POSITION])
+
+
+def _world_points(
+    world: World, q: np.ndarray, parts: list[tuple[int, np.ndarray]], axis_i: np.ndarray, axis_f: np.ndarray
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """The parts' points in the world at ``q``, posed by PyBullet, and each point set's largest distance
+    from each arm joint's axis (parts x joints)."""
+    world.set_joints(q)
+    points = []
+    for frame, pts in parts:
+        rot, org = _frame(world, frame)
+        points.append(pts @ rot.T + org)
+    reach = np.zeros((len(parts), len(axis_i)))
+    for j, (frame, u) in enumerate(zip(axis_i.tolist(), axis_f, strict=True)):
+        rot, org = _frame(world, frame)
+        a = rot @ u
+        for p, x in enumerate(points):
+            v = x - org
+            reach[p, j] = np.max(np.linalg.norm(v - np.outer(v @ a, a), axis=1))
+    return points, reach
+
+
+@pytest.mark.parametrize("held", [None, "tray1"])
+def test_no_point_moves_farther_than_the_motion_bound(
+    world: World, checker: CollisionChecker, held: str | None
+) -> None:
+    """Random states, directions and step counts: PyBullet's poses of every part's points, at states every
+    half step up to ``k`` steps away on both sides, stay within the bound of ``k`` steps, and their
+    distances from each joint axis within the bound the motion bound integrates (``dj + t gj``)."""
+    if held is not None:
+        world.attach(held, at_q=tray_grasp(world, checker, held))
+    rng = np.random.default_rng(4)
+    model = model_for(world)
+    parts = _part_points(world, rng)
+    movers = [p for p, row in enumerate(model.args[3].tolist()) if row[0] != 0]
+    bound = np.zeros(len(model.part_names))
+    args, scratch, motion = model.args, model.scratch, model.motion
+    worst = 0.0
+    for i in range(20):
+        q = rng.uniform(world.lower, world.upper)
+        d = rng.normal(size=7)
+        if i % 2:  # two joints only: the proximal one's reach then changes the most along the motion
+            d[rng.permutation(7)[:5]] = 0.0
+        step = 0.01 * d / np.linalg.norm(d)
+        k = int(rng.integers(1, 60))
+        part_motion(q, np.abs(step), k, *args[:7], *scratch[:5], *motion[:5], bound)
+        dj, gj = motion[3][movers], motion[4][movers]
+        here, _ = _world_points(world, q, parts, motion[0], motion[1])
+        for t in [*range(-2 * k, 0), *range(1, 2 * k + 1)]:
+            there, reach = _world_points(world, q + (t / 2) * step, parts, motion[0], motion[1])
+            moves = args[5][movers] > 0.0  # the joints that move each part
+            assert np.all(reach[moves] <= (dj + abs(t / 2) * gj)[moves] + 1e-9), (q, step, t / 2)
+            for p, a, b in zip(movers, here, there, strict=True):
+                moved = float(np.max(np.linalg.norm(b - a, axis=1)))
+                assert moved <= bound[p] + 1e-9, (model.part_names[p], q, step, t / 2, moved, bound[p])
+                if bound[p] > 0.0:
+                    worst = max(worst, moved / bound[p])
+    # The bound is tight enough to matter: some point moves more than a fifth of it.
+    assert worst > 0.2
+
+
+def test_the_state_motion_bound_proves_more_and_never_clears_a_colliding_state(world: World) -> None:
+    """From random states, the radius ``edge_radius`` proves along a random direction is usually larger than
+    ``state_radius``'s (not always: a smaller need can stop the refinement at a coarser level), and the
+    farthest states it covers on both sides are free for PyBullet."""
+    model = model_for(world)
+    reference = CollisionChecker(world)
+    args, scratch, motion = model.args, model.scratch, model.motion
+    rng = np.random.default_rng(11)
+    checked = larger = smaller = 0
+    for q in rng.uniform(world.lower, world.upper, (400, 7)):
+        d = rng.normal(size=7)
+        step = 0.01 * d / np.linalg.norm(d)
+        r = edge_radius(q, np.abs(step), 200, 1e-5, *args, *scratch, *motion)
+        r0 = state_radius(q, np.abs(step), 200, 0, False, 1e-5, *args, *scratch)
+        assert (r < 0) == (r0 < 0)
+        larger += r > r0
+        smaller += r < r0
+        if r <= 0:
+            continue
+        for k in (r, -r):
+            end = q + k * step
+            if np.array_equal(np.clip(end, world.lower, world.upper), end):
+                checked += 1
+                assert reference.is_valid(end), (q, k, r)
+    assert checked > 100 and larger > 100 and larger > 5 * smaller, (checked, larger, smaller)
