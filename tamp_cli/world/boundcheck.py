@@ -214,8 +214,9 @@ class BoundChecker(CollisionChecker):
             covered, pos, margin = self._covered, 0, self.clear_margin()
             while True:
                 pos, evaluations = _edge_scan(
-                    a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered, *model.motion
-                )
+                    a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered,
+                    *model.motion, *model.edge,
+                )  # fmt: skip
                 self.n_bound_evaluations += int(evaluations)
                 if pos < 0:
                     break

@@ -84,6 +84,8 @@ class BoundModel:
         part_keys / unit_keys: each part's and each obstacle unit's (body, link).
         motion: the motion arrays of :func:`~tamp_cli.world.statekernels.edge_radius` (joint axes, which
             joints lie beyond which) and their scratch, in its order.
+        edge: scratch of :func:`~tamp_cli.world.statekernels.edge_scan` (per test, the states proven clear
+            along the current edge; which parts are posed).
     """
 
     ok: bool
@@ -95,6 +97,7 @@ class BoundModel:
     part_keys: list[tuple[int, int]]
     unit_keys: list[tuple[int, int]]
     motion: tuple[npt.NDArray[np.generic], ...] = ()
+    edge: tuple[npt.NDArray[np.generic], ...] = ()
 
 
 def _primitive(shape: tuple[object, ...]) -> tuple[int, FloatArray, float] | None:
@@ -344,9 +347,15 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
         body_a, link_a = parts[a][1], parts[a][2]
         body_b, link_b = units[b] if kind == 0 else (parts[b][1], parts[b][2])
         keys.append((body_a, link_a, body_b, link_b))
-    motion = (*_joint_axes(kin), np.zeros((len(parts), 7)), np.zeros((len(parts), 7)), np.zeros(len(parts), bool))
+    motion = (
+        *_joint_axes(kin),
+        np.zeros((len(parts), 7)),
+        np.zeros((len(parts), 7)),
+        np.zeros(len(parts), dtype=bool),
+    )
+    edge = (np.zeros((len(tests), 2), dtype=np.int64), np.zeros(len(parts), dtype=bool))
     part_keys = [(p[1], p[2]) for p in parts]
-    return BoundModel(bool(ok), args, scratch, len(tests), [p[0] for p in parts], keys, part_keys, units, motion)
+    return BoundModel(bool(ok), args, scratch, len(tests), [p[0] for p in parts], keys, part_keys, units, motion, edge)
 
 
 def _joint_axes(kin: Kinematics) -> tuple[IntArray, FloatArray, FloatArray]:

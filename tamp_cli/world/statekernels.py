@@ -176,8 +176,8 @@ def _pair_bound(
 
 
 @njit(cache=True)
-def _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc):
-    """The frames at ``q``, and the world poses of the parts' bounding balls, covering balls and pieces."""
+def _pose_frames(q, base, steps_i, steps_c, part_i, part_f, rot, org, bc):
+    """The frames at ``q``, and the world centres of the parts' bounding balls."""
     forward(q, base, steps_i, steps_c, rot, org)
     for p in range(part_i.shape[0]):
         f = part_i[p, 0]
@@ -185,11 +185,25 @@ def _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose,
             bc[p, a] = (
                 rot[f, a, 0] * part_f[p, 0] + rot[f, a, 1] * part_f[p, 1] + rot[f, a, 2] * part_f[p, 2] + org[f, a]
             )
-        for b in range(part_i[p, 1], part_i[p, 2]):
-            for a in range(3):
-                wc[b, a] = rot[f, a, 0] * ball[b, 0] + rot[f, a, 1] * ball[b, 1] + rot[f, a, 2] * ball[b, 2] + org[f, a]
-        for c in range(part_i[p, 3], part_i[p, 4]):
-            frame_pose(rot, org, f, pose, c)
+
+
+@njit(cache=True)
+def _pose_part(p, part_i, ball, rot, org, pose, wc):
+    """The world poses of part ``p``'s covering balls and pieces (its frame already computed)."""
+    f = part_i[p, 0]
+    for b in range(part_i[p, 1], part_i[p, 2]):
+        for a in range(3):
+            wc[b, a] = rot[f, a, 0] * ball[b, 0] + rot[f, a, 1] * ball[b, 1] + rot[f, a, 2] * ball[b, 2] + org[f, a]
+    for c in range(part_i[p, 3], part_i[p, 4]):
+        frame_pose(rot, org, f, pose, c)
+
+
+@njit(cache=True)
+def _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc):
+    """The frames at ``q``, and the world poses of the parts' bounding balls, covering balls and pieces."""
+    _pose_frames(q, base, steps_i, steps_c, part_i, part_f, rot, org, bc)
+    for p in range(part_i.shape[0]):
+        _pose_part(p, part_i, ball, rot, org, pose, wc)
 
 
 @njit(cache=True)
@@ -268,11 +282,22 @@ def _radius(
     dj,
     gj,
     done,
+    k,
+    span,
+    posed_p,
 ):
-    """:func:`state_radius`, with the state's own motion bound when ``tight`` (see :func:`edge_radius`)."""
-    if not posed:
-        _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
+    """:func:`state_radius`, with the state's own motion bound when ``tight`` (see :func:`edge_radius`):
+    then ``q`` is state ``k`` of an edge, ``span`` (T, 2) holds the states each test is already proven
+    clear for along it (and is widened here), and the parts' balls and pieces are posed only when a test
+    needs them (``posed_p``)."""
     n_parts = part_i.shape[0]
+    if not posed:
+        if tight:
+            _pose_frames(q, base, steps_i, steps_c, part_i, part_f, rot, org, bc)
+            for p in range(n_parts):
+                posed_p[p] = False
+        else:
+            _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
     for p in range(n_parts):
         m = 0.0
         for j in range(7):
@@ -282,6 +307,8 @@ def _radius(
             done[p] = False
     radius = want
     for t in range(start, tests.shape[0]):
+        if tight and span[t, 0] <= k - radius and k + radius <= span[t, 1]:
+            continue  # proven clear for every state this one can clear, by an earlier state of the edge
         kind, a, b = tests[t, 0], tests[t, 1], tests[t, 2]
         if kind == 0:
             mu = mu_p[a]
@@ -303,6 +330,8 @@ def _radius(
             gx, gy, gz = bc[a, 0] - bc[b, 0], bc[a, 1] - bc[b, 1], bc[a, 2] - bc[b, 2]
             lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3] - part_f[b, 3]
         if lb >= need:
+            if tight:
+                _widen(span, t, k, _steps_within(lb - margin, mu, mu, 0.0))
             continue
         # The motion bound at this state: ``k b + k^2 a`` for k steps.
         lin = 0.0
@@ -322,9 +351,15 @@ def _radius(
             quad *= 0.5
             need = margin + min(mu * radius, lin * radius + quad * radius * radius)
             if lb >= need:
+                _widen(span, t, k, _steps_within(lb - margin, mu, lin, quad))
                 continue
         else:
             lin = mu
+        if tight:
+            for p in (a, b) if kind == 1 else (a, a):
+                if not posed_p[p]:
+                    _pose_part(p, part_i, ball, rot, org, pose, wc)
+                    posed_p[p] = True
         few = min(radius, GJK_BELOW_STEPS)
         need_gjk = margin + min(mu * few, lin * few + quad * few * few)
         if kind == 0:
@@ -339,11 +374,29 @@ def _radius(
             )  # fmt: skip
         if not lb > margin:
             return -(t + 1)
-        if mu > 0.0 and lb < need:
+        if mu > 0.0:
             steps = _steps_within(lb - margin, mu, lin, quad)
+            if tight:
+                _widen(span, t, k, steps)
             if steps < radius:
                 radius = int(steps)
+        elif tight:
+            _widen(span, t, k, 1e18)
     return radius
+
+
+@njit(cache=True)
+def _widen(span, t, k, steps):
+    """Test ``t`` is proven clear within ``steps`` of state ``k``: keep that, joined to what it had when
+    the two overlap (a union of overlapping intervals is one)."""
+    r = int(min(steps, 1e15))
+    lo, hi = k - r, k + r
+    if lo <= span[t, 1] + 1 and span[t, 0] <= hi + 1:
+        span[t, 0] = min(lo, span[t, 0])
+        span[t, 1] = max(hi, span[t, 1])
+    elif hi - lo > span[t, 1] - span[t, 0]:
+        span[t, 0] = lo
+        span[t, 1] = hi
 
 
 @njit(cache=True)
@@ -386,7 +439,8 @@ def state_radius(
     return _radius(
         q, dstep, want, start, posed, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
         piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
-        False, np.zeros(1, dtype=np.int64), no_f, no_f, no_f, no_f, np.zeros(1, dtype=np.bool_),
+        False, np.zeros(1, dtype=np.int64), no_f, no_f, no_f, no_f, np.zeros(1, dtype=np.bool_), 0,
+        np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.bool_),
     )  # fmt: skip
 
 
@@ -424,13 +478,18 @@ def edge_radius(
     dj,
     gj,
     done,
+    k,
+    span,
+    posed_p,
 ):
     """:func:`state_radius` from the first test, with the motion bound of the state itself (the module
-    docstring): the radius it proves is never smaller, and usually several times larger."""
+    docstring), for state ``k`` of an edge: ``span`` (T, 2) keeps, per test, the states proven clear for it
+    by earlier states of the edge (those tests are skipped where that covers the radius). Set every row
+    to (1, 0) for a new edge. ``posed_p`` (P,) is scratch."""
     return _radius(
         q, dstep, want, 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
         piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
-        True, axis_i, axis_f, distal, dj, gj, done,
+        True, axis_i, axis_f, distal, dj, gj, done, k, span, posed_p,
     )  # fmt: skip
 
 
@@ -488,6 +547,8 @@ def edge_scan(
     dj,
     gj,
     done,
+    span,
+    posed_p,
 ):
     """Walk the states of the edge ``qa -> qb`` (cut into ``n`` steps) in ``order`` from position ``start``
     and return (the position of the first state the bounds do not clear, or -1; bound evaluations).
@@ -505,6 +566,9 @@ def edge_scan(
     if start == 0:
         for k in range(n + 1):
             covered[k] = False
+        for t in range(span.shape[0]):
+            span[t, 0] = 1
+            span[t, 1] = 0
     evaluations = 0
     for pos in range(start, order.shape[0]):
         k = order[pos]
@@ -520,7 +584,7 @@ def edge_scan(
         r = edge_radius(
             q, dstep, wants[pos], margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
             piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint, axis_i, axis_f,
-            distal, dj, gj, done,
+            distal, dj, gj, done, k, span, posed_p,
         )  # fmt: skip
         evaluations += 1
         if r < 0:

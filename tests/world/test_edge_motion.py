@@ -112,7 +112,9 @@ def test_the_state_motion_bound_proves_more_and_never_clears_a_colliding_state(w
     for q in rng.uniform(world.lower, world.upper, (400, 7)):
         d = rng.normal(size=7)
         step = 0.01 * d / np.linalg.norm(d)
-        r = edge_radius(q, np.abs(step), 200, 1e-5, *args, *scratch, *motion)
+        span, posed = model.edge
+        span[:] = (1, 0)  # a new edge: nothing proven yet
+        r = edge_radius(q, np.abs(step), 200, 1e-5, *args, *scratch, *motion, 0, span, posed)
         r0 = state_radius(q, np.abs(step), 200, 0, False, 1e-5, *args, *scratch)
         assert (r < 0) == (r0 < 0)
         larger += r > r0
@@ -125,3 +127,41 @@ def test_the_state_motion_bound_proves_more_and_never_clears_a_colliding_state(w
                 checked += 1
                 assert reference.is_valid(end), (q, k, r)
     assert checked > 100 and larger > 100 and larger > 5 * smaller, (checked, larger, smaller)
+
+
+def test_what_an_edge_scan_proves_per_test_holds_at_its_ends(world: World, checker: CollisionChecker) -> None:
+    """With the tray held, after each edge scan: every test's span of states proven clear (the states later
+    evaluations skip that test for) is clear for PyBullet at both of its ends, where the proof is weakest;
+    and the checker's verdicts and first failing states are the PyBullet checker's."""
+    from tamp_cli.world.boundcheck import BoundChecker
+
+    world.attach("tray1", at_q=tray_grasp(world, checker, "tray1"))
+    reference, bound = CollisionChecker(world), BoundChecker(world)
+    model = bound.model()
+    span = model.edge[0]
+    c = world.client
+    rng = np.random.default_rng(5)
+    ends = free = 0
+    for _ in range(100):
+        q = rng.uniform(world.lower, world.upper)
+        while not reference.is_valid(q):
+            q = rng.uniform(world.lower, world.upper)
+        d = rng.normal(size=7)
+        end = np.clip(q + rng.choice([1.0, 2.6]) * d / np.linalg.norm(d), world.lower, world.upper)
+        reference.reset_counters()
+        bound.reset_counters()
+        verdict = reference.check_motion(q, end)
+        assert bound.check_motion(q, end) == verdict, (q, end)
+        assert bound.n_state_checks == reference.n_state_checks, (q, end)
+        free += verdict
+        n = max(1, int(np.ceil(np.linalg.norm(end - q) / bound.resolution)))
+        for t, (lo, hi) in enumerate(span.tolist()):
+            for k in {max(lo, 1), min(hi, n)} if lo <= n and hi >= 1 and lo <= hi else ():
+                world.set_joints(q + (k / n) * (end - q))
+                body_a, link_a, body_b, link_b = model.test_keys[t]
+                points = pybullet.getClosestPoints(
+                    body_a, body_b, 0.0, linkIndexA=link_a, linkIndexB=link_b, physicsClientId=c
+                )
+                assert not points, (model.part_names[model.args[12][t, 1]], model.test_keys[t], q, end, k, lo, hi)
+                ends += 1
+    assert ends > 5000 and 10 < free < 90, (ends, free)
