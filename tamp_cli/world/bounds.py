@@ -17,6 +17,7 @@ import numpy.typing as npt
 import pybullet
 
 from tamp_cli.world import pb
+from tamp_cli.world.geomcache import cached
 from tamp_cli.world.world import Attachment, World
 
 FloatArray = npt.NDArray[np.float64]
@@ -122,7 +123,15 @@ def fit_capsule(points: FloatArray, extras: FloatArray) -> Capsule:
 
     Tries a sphere and capsules along the principal axis, keeps the smallest by volume; whatever the
     choice, the radius is the exact ``max_i dist(p_i, segment) + e_i`` (plus 1 nm of rounding slack).
+    Kept on disk across runs (:mod:`.geomcache`): the same links are fitted in every run.
     """
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    extras = np.ascontiguousarray(extras, dtype=np.float64)
+    key = np.array(points.shape, dtype=np.int64).tobytes() + points.tobytes() + extras.tobytes()
+    return cached("capsule", key, lambda: _fit_capsule(points, extras))
+
+
+def _fit_capsule(points: FloatArray, extras: FloatArray) -> Capsule:
     best: tuple[float, FloatArray, FloatArray] | None = None
 
     def consider(a: FloatArray, b: FloatArray) -> None:

@@ -36,6 +36,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from tamp_cli.world import pb
 from tamp_cli.world.bounds import MESH_MARGIN_M, obj_vertices, rotation, transform
+from tamp_cli.world.geomcache import cached
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -203,7 +204,12 @@ def _cover(points: FloatArray, grow: float, cell_m: float) -> Balls:
 
 @functools.lru_cache(maxsize=256)
 def _cover_cached(key: bytes, rows: int, grow: float, cell_m: float) -> Balls:
-    return _cover(np.frombuffer(key, dtype=np.float64).reshape(rows, 3), grow, cell_m)
+    # Also kept on disk across runs (:mod:`.geomcache`): the same links are covered in every run.
+    return cached(
+        "cover",
+        key + np.array([rows, grow, cell_m], dtype=np.float64).tobytes(),
+        lambda: _cover(np.frombuffer(key, dtype=np.float64).reshape(rows, 3), grow, cell_m),
+    )
 
 
 def cover_hull(hull: Hull, cell_m: float) -> Balls:

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from pathlib import Path
 from typing import NamedTuple
 
@@ -43,6 +44,7 @@ from scipy.spatial import ConvexHull, QhullError
 from tamp_cli.world import pb
 from tamp_cli.world.bounds import obj_vertices, rotation
 from tamp_cli.world.covers import hull_vertices, inertial_in_link
+from tamp_cli.world.geomcache import cached, digest_of_file
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -130,6 +132,14 @@ _NOTHING = Inner(np.zeros((0, 4)), [])
 
 @functools.lru_cache(maxsize=256)
 def _mesh_inner(path: str, scale: tuple[float, float, float]) -> Inner:
+    # Also kept on disk across runs (:mod:`.geomcache`), by the file's content: the same meshes every run.
+    if not os.path.isfile(path):
+        return _mesh_inner_of(path, scale)
+    key = digest_of_file(path) + path.lower().encode() + np.array(scale, dtype=np.float64).tobytes()
+    return cached("mesh_inner", key, lambda: _mesh_inner_of(path, scale))
+
+
+def _mesh_inner_of(path: str, scale: tuple[float, float, float]) -> Inner:
     if not path.lower().endswith(".obj") or not _single_group(path):
         return _NOTHING
     points = hull_vertices(obj_vertices(path) * np.asarray(scale))
