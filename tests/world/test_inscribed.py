@@ -201,3 +201,16 @@ def test_without_proofs_pybullet_decides(shelf: World) -> None:
     assert (with_proofs.valid_many(states) == without.valid_many(states)).all()
     assert without.n_proven_collisions == 0
     assert without.n_pybullet_states > with_proofs.n_pybullet_states
+
+
+def test_batched_verdicts_inside_a_motion_follow_the_clearance_rule(shelf: World) -> None:
+    """Inside a motion (the planning clearance), ``valid_many`` still gives the PyBullet checker's verdicts:
+    states the clearance rejects and the tolerance accepts are invalid in both."""
+    reference, bound = CollisionChecker(shelf), BoundChecker(shelf)
+    states = np.random.default_rng(10).uniform(shelf.lower, shelf.upper, (300, 7))
+    outside = bound.valid_many(states)
+    with reference.motion(), bound.motion():
+        expected = np.array([reference.is_valid(q) for q in states])
+        inside = bound.valid_many(states)
+    assert (inside == expected).all()
+    assert (outside & ~inside).any()  # some states are valid only without the clearance
