@@ -49,8 +49,9 @@ from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
 
-#: A proof needs the inner volumes to penetrate this much deeper than the tolerance [m]: PyBullet's
-#: penetration depths on the shipped scenes err by less than 0.01 mm (``benchmarks/inner_slack.py``).
+#: A proof needs the inner volumes to penetrate this much deeper than the tolerance [m], for PyBullet's own
+#: error. Measured: no proven depth came within 0.19 mm of PyBullet's depth of the pair, over 141,649 pairs
+#: in every shipped scene (``benchmarks/checker_agreement.py``, ``proof_excess_max_m``).
 PROOF_SLACK_M = 1e-3
 #: Edges of boxes and cylinders are assumed rounded by this much [m]: twice the 1 mm margin Bullet gives
 #: them (measured for URDF and ``createCollisionShapeArray`` shapes, ``tests/world/test_inscribed.py``).
