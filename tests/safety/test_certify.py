@@ -149,3 +149,30 @@ def _finger_table_distance(world: World, q: np.ndarray) -> float:
         for p in pybullet.getClosestPoints(world.robot, table, 0.01, linkIndexA=link, physicsClientId=world.client)
     ]
     return float(min(points, default=0.01))
+
+
+def test_the_certificate_reuses_the_recheck_bounds_and_is_the_same(
+    world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Certifying from the re-check's prefilter bounds (no second pass over the samples) gives the certificate
+    computed from scratch, for a passing path of three edges and for the shortcut that clips the plate."""
+    from tamp_cli.world.recheck import certify
+    from tamp_cli.world.recheck.validate import validate_path_with_bounds
+
+    q_a, q_b, _ = _edge()
+    q_c, q_d = q_a.copy(), q_a.copy()
+    q_c[0], q_d[0], q_d[3] = -0.3, -0.45, -1.0
+    computed = certify._grid_bounds
+    for path in (np.stack([q_a, q_c, q_d, q_a]), np.stack([q_a, q_b])):
+        check, samples = validate_path_with_bounds(world, path)
+        assert check.ok and samples is not None and len(samples.edges) == len(path) - 1
+        fresh = certify_path(world, path)
+        monkeypatch.setattr(certify, "_grid_bounds", lambda *_: pytest.fail("the samples were bounded again"))
+        reused = certify_path(world, path, samples=samples)
+        monkeypatch.setattr(certify, "_grid_bounds", computed)
+        assert reused.ok == fresh.ok and reused.summary() == fresh.summary()
+        assert reused.edges == fresh.edges
+        assert (reused.failure is None) == (fresh.failure is None)
+        if fresh.failure is not None and reused.failure is not None:
+            assert reused.failure.reason == fresh.failure.reason
+            np.testing.assert_array_equal(reused.failure.q, fresh.failure.q)

@@ -28,6 +28,7 @@ from tamp_cli.world.recheck.prefilter import Prefilter, plan_for
 from tamp_cli.world.recheck.validate import (
     VALIDATE_RESOLUTION_RAD,
     PathCheck,
+    SampleBounds,
     _collision_failure,
     _Query,
     _relevant_queries,
@@ -170,11 +171,15 @@ def certify_path(
     *,
     tolerance_m: float = DEFAULT_TOLERANCE_M,
     base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+    samples: SampleBounds | None = None,
 ) -> PathCertificate:
     """Certify a path (N, 7) [rad] that :func:`~.validate.validate_path` accepted at ``resolution``.
 
     Starts from the re-check's samples (every ``resolution``, L2) and bisects where needed; the world is
-    left at the path's first state. Raises ValueError for a path that is not (N, 7), N >= 1.
+    left at the path's first state. ``samples``: the re-check's prefilter bounds at those samples
+    (:func:`~.validate.validate_path_with_bounds`), used instead of computing them again when they come
+    from the same prefilter and spacing; the certificate is the same either way (see
+    :meth:`_Queries.clearance`). Raises ValueError for a path that is not (N, 7), N >= 1.
     """
     path = np.asarray(path, dtype=float)
     if path.ndim != 2 or path.shape[1] != 7 or path.shape[0] < 1:
@@ -184,7 +189,9 @@ def certify_path(
     qs.plan.prepare(path[0])
     certificate = PathCertificate(True)
     grids = [_grid(path[i], path[i + 1], resolution) for i in range(path.shape[0] - 1)]
-    bounds = _grid_bounds(qs, grids) if len(qs.moving) else [None] * len(grids)
+    bounds: list[FloatArray | None] = [None] * len(grids)
+    if len(qs.moving):
+        bounds = _known_bounds(qs, path, grids, samples, resolution) or _grid_bounds(qs, grids)
     try:
         for i in range(path.shape[0] - 1):
             edge = _certify_edge(qs, i, path[i], path[i + 1], grids[i], bounds[i])
@@ -202,6 +209,21 @@ def _grid(q_a: FloatArray, q_b: FloatArray, resolution: float) -> FloatArray:
     n = max(1, math.ceil(float(np.linalg.norm(q_b - q_a)) / resolution))
     states: FloatArray = q_a + (q_b - q_a) * (np.arange(n + 1) / n)[:, None]
     return states
+
+
+def _known_bounds(
+    qs: _Queries, path: FloatArray, grids: list[FloatArray], samples: SampleBounds | None, resolution: float
+) -> list[FloatArray | None] | None:
+    """Every edge's sample bounds from the re-check's (the waypoints inside the path measured here: the
+    re-check reached them as the end of the previous edge, which may differ in the last bit), or None if
+    they are not the ones this certificate needs."""
+    if samples is None or samples.plan is not qs.plan or samples.resolution != resolution:
+        return None
+    if len(samples.edges) != len(grids) or any(len(e) != len(g) - 1 for e, g in zip(samples.edges, grids, strict=True)):
+        return None
+    inner = qs.plan.lower_bounds(path[1:-1]) if len(path) > 2 else samples.first[:0]
+    firsts = [samples.first, *(inner[i : i + 1] for i in range(len(inner)))]
+    return [np.concatenate([first, rows]) for first, rows in zip(firsts, samples.edges, strict=True)]
 
 
 def _grid_bounds(qs: _Queries, grids: list[FloatArray]) -> list[FloatArray | None]:

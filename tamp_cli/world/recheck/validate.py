@@ -36,8 +36,9 @@ import numpy as np
 import pybullet
 
 from tamp_cli.world import pb
+from tamp_cli.world.bounds import PREFILTER_MARGIN_M
 from tamp_cli.world.collision import CLOSEST_QUERY_M, DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M
-from tamp_cli.world.recheck.prefilter import QueryKey, plan_for
+from tamp_cli.world.recheck.prefilter import Prefilter, QueryKey, plan_for
 from tamp_cli.world.world import World
 
 #: Default state spacing of the re-check [rad, L2].
@@ -242,7 +243,42 @@ def validate_path(
     base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
     prefilter: bool = True,
 ) -> PathCheck:
+    """Re-check a path; see :func:`validate_path_with_bounds` (this is its verdict alone)."""
+    return validate_path_with_bounds(
+        world, path, resolution, tolerance_m=tolerance_m, base_tolerance_m=base_tolerance_m, prefilter=prefilter
+    )[0]
+
+
+@dataclass(frozen=True)
+class SampleBounds:
+    """The prefilter's lower bounds [m] at the re-check's samples of a path that passed, for the edge
+    certificate (:func:`~.certify.certify_path`), which starts from the same samples.
+
+    Attributes:
+        plan: the prefilter that computed them (its queries are the columns).
+        resolution: the re-check's state spacing [rad].
+        first: the bounds at the path's first waypoint (1, n_queries).
+        edges: per edge ``i``, the bounds at its samples ``k = 1 .. n`` (n, n_queries), in order.
+    """
+
+    plan: Prefilter
+    resolution: float
+    first: np.ndarray
+    edges: list[np.ndarray]
+
+
+def validate_path_with_bounds(
+    world: World,
+    path: np.ndarray,
+    resolution: float = VALIDATE_RESOLUTION_RAD,
+    *,
+    tolerance_m: float = DEFAULT_TOLERANCE_M,
+    base_tolerance_m: float = DEFAULT_BASE_TOLERANCE_M,
+    prefilter: bool = True,
+) -> tuple[PathCheck, SampleBounds | None]:
     """Re-check a path (N, 7) [rad] state by state; the world is left at the path's last state checked.
+    Returns the verdict and, when the path passed with the prefilter, the prefilter's bounds at its
+    samples (:class:`SampleBounds`, for the edge certificate), else None.
 
     With ``prefilter`` (the default), a query is skipped at a state only when bounding volumes prove its
     pair farther apart than :data:`~tamp_cli.world.bounds.PREFILTER_MARGIN_M` (see :mod:`.prefilter`);
@@ -260,6 +296,10 @@ def validate_path(
     queries = _relevant_queries(world, tolerance_m, base_tolerance_m)
     if prefilter and _n_states(path, resolution) > _PLAIN_MAX_STATES:
         return _validate_prefiltered(world, path, resolution, queries)
+    return _validate_plain(world, path, resolution, queries), None
+
+
+def _validate_plain(world: World, path: np.ndarray, resolution: float, queries: list[_Query]) -> PathCheck:
     lower, upper = world.lower, world.upper
     n_states = 0
 
@@ -367,7 +407,9 @@ def _batches(path: np.ndarray, resolution: float) -> Iterator[tuple[np.ndarray, 
         yield np.concatenate(states), np.concatenate(edges)
 
 
-def _validate_prefiltered(world: World, path: np.ndarray, resolution: float, queries: list[_Query]) -> PathCheck:
+def _validate_prefiltered(
+    world: World, path: np.ndarray, resolution: float, queries: list[_Query]
+) -> tuple[PathCheck, SampleBounds | None]:
     lower, upper = world.lower, world.upper
     client = world.client
     start_q = world.joints()
@@ -382,25 +424,40 @@ def _validate_prefiltered(world: World, path: np.ndarray, resolution: float, que
     parents = [i for i, _ in subs]
     n_states = 0
     last_q = start_q  # the state the unfiltered check would leave the world at
+    kept: list[tuple[np.ndarray, np.ndarray]] = []  # (edge of each state, bounds) of every batch
     for qs, edges in _batches(path, resolution):
         out = _out_of_bounds(qs, lower, upper).any(axis=1)
         n_ok = int(np.argmax(out)) if out.any() else len(qs)
         if n_ok:
-            needed = plan.needed(qs[:n_ok])
+            bounds = plan.lower_bounds(qs[:n_ok])
+            kept.append((edges[:n_ok], bounds))
+            needed = ~(bounds > PREFILTER_MARGIN_M)  # Prefilter.needed
             for k in np.flatnonzero(needed.any(axis=1)):
                 world.set_joints(qs[k])
                 hit = _first_of(client, subs, parents, static, np.flatnonzero(needed[k]))
                 if hit is not None:
-                    return _collision_failure(qs[k], int(edges[k]), n_states + int(k) + 1, hit)
+                    return _collision_failure(qs[k], int(edges[k]), n_states + int(k) + 1, hit), None
             last_q = qs[n_ok - 1]
         n_states += n_ok
         if n_ok < len(qs):
             world.set_joints(last_q)
             failure = _bounds_failure(qs[n_ok], lower, upper, int(edges[n_ok]), n_states + 1)
             assert failure is not None
-            return failure
+            return failure, None
     world.set_joints(last_q)
-    return PathCheck(True, n_states)
+    return PathCheck(True, n_states), _sample_bounds(plan, resolution, path, kept)
+
+
+def _sample_bounds(
+    plan: Prefilter, resolution: float, path: np.ndarray, kept: list[tuple[np.ndarray, np.ndarray]]
+) -> SampleBounds | None:
+    """The bounds of a passed re-check, split by edge (None if a batch is missing)."""
+    edges = np.concatenate([e for e, _ in kept])
+    bounds = np.concatenate([b for _, b in kept])
+    if not len(edges) or edges[0] != -1:
+        return None
+    per_edge = [bounds[edges == i] for i in range(path.shape[0] - 1)]
+    return SampleBounds(plan, resolution, bounds[:1], per_edge)
 
 
 def _first_of(

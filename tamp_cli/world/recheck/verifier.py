@@ -16,7 +16,7 @@ import numpy.typing as npt
 
 from tamp_cli.world.acm import Allowance, Scope
 from tamp_cli.world.recheck.certify import PathCertificate, certify_path
-from tamp_cli.world.recheck.validate import VALIDATE_RESOLUTION_RAD, PathCheck, validate_path
+from tamp_cli.world.recheck.validate import VALIDATE_RESOLUTION_RAD, PathCheck, validate_path_with_bounds
 from tamp_cli.world.weak import HoldsWorld
 from tamp_cli.world.world import World
 
@@ -79,9 +79,9 @@ class PathVerifier(HoldsWorld):
         entries = tuple(e for e in world.acm.entries if e.scope is not Scope.GRASP)
         certificate: PathCertificate | None = None
         try:
-            check = validate_path(world, path, resolution=self.resolution)
-            if check.ok:
-                certificate = certify_path(world, path, resolution=self.resolution)
+            check, samples = validate_path_with_bounds(world, path, resolution=self.resolution)
+            if check.ok:  # the certificate starts from the re-check's samples and their bounds
+                certificate = certify_path(world, path, resolution=self.resolution, samples=samples)
         finally:
             world.set_joints(q)
         if not check.ok:
