@@ -4,8 +4,8 @@ Both planners' checkers (:mod:`.collision`, :mod:`.boundcheck`) judge a state by
 tested pair penetrates deeper than ``tolerance_m``) outside a motion, and, inside a motion
 (:meth:`~tamp_cli.world.collision.CollisionChecker.motion`), by the clearance rule: every tested pair (a
 pair the allowed-collision matrix does not exempt) must stay at least its *need* apart, which is the
-clearance, or less for a pair that is already closer than that at an endpoint of the motion (it needs
-only the distance it has there, never less than ``-tolerance_m``). docs/safety.md, "The planning
+clearance, or less for a pair that an endpoint of the motion already puts close: its distance there less
+half the clearance (:data:`ENDPOINT_DIP`), never less than ``-tolerance_m``. docs/safety.md, "The planning
 clearance", gives the rule and the measurements behind the default.
 
 :class:`NearPairs` lists the tested pairs (exactly the pairs the bound model tests, the fixed base against
@@ -28,9 +28,9 @@ __all__ = ["DEFAULT_CLEARANCE_M", "NearPairs", "endpoint_needs", "pair_distance"
 
 #: ``getClosestPoints`` search distance beyond the clearance [m] (any positive distance selects GJK/EPA).
 SEARCH_SLACK_M = 1e-5
-#: An endpoint's own distance is lowered by this [m] before it becomes a need, so that the endpoint itself
-#: passes whatever rounding a second measurement of the same state has.
-ENDPOINT_SLACK_M = 1e-7
+#: Near an endpoint a pair may come this share of the clearance closer than it is there: a pair that an
+#: endpoint puts closer than 1.5 clearances needs only its distance there less half a clearance.
+ENDPOINT_DIP = 0.5
 
 
 def _shaped_links(body: int, client: int) -> list[int]:
@@ -142,14 +142,15 @@ def pair_distance(client: int, key: PairKey, search_m: float) -> float:
 def endpoint_needs(
     near: NearPairs, endpoints: list[list[float]], clearance_m: float, tolerance_m: float
 ) -> dict[PairKey, float]:
-    """The needs [m] that differ from ``clearance_m``: for each tested pair closer than the clearance at an
-    endpoint (arm joints [rad]), its smallest distance there (less :data:`ENDPOINT_SLACK_M`), never below
-    ``-tolerance_m``. Keys in both orders. The arm is left at the last endpoint."""
+    """The needs [m] that differ from ``clearance_m``: for each tested pair closer than ``(1 + ENDPOINT_DIP)``
+    clearances at an endpoint (arm joints [rad]), its smallest distance there less ``ENDPOINT_DIP``
+    clearances, never below ``-tolerance_m``. Keys in both orders. The arm is left at the last endpoint."""
     needs: dict[PairKey, float] = {}
+    dip = ENDPOINT_DIP * clearance_m
     w = near.world
     for q in endpoints:
         w.set_joints(q)
-        for key, d in near.distances(clearance_m).items():
-            need = max(-tolerance_m, min(needs.get(key, clearance_m), d - ENDPOINT_SLACK_M))
+        for key, d in near.distances(clearance_m + dip).items():
+            need = max(-tolerance_m, min(needs.get(key, clearance_m), d - dip))
             needs[key] = needs[(key[2], key[3], key[0], key[1])] = need
     return needs

@@ -18,9 +18,10 @@ per obstacle change, with ``base_tolerance_m`` (2 mm), because pybullet_data's `
 reaches 1.03 mm below its frame and so always penetrates the surface the robot is mounted on.
 
 Inside a motion (:meth:`CollisionChecker.motion`, what a planning query runs in) the rule is stricter: every
-tested pair must stay at least the planning clearance ``clearance_m`` apart, or, for a pair already closer
-at an endpoint of the motion, at least as far as it is there (:mod:`.clearance`, docs/safety.md). Then each
-state measures, with ``getClosestPoints``, every tested pair whose AABBs come within the clearance.
+tested pair must stay at least the planning clearance ``clearance_m`` apart, or, for a pair an endpoint of
+the motion already puts close, at least its distance there less half the clearance (:mod:`.clearance`,
+docs/safety.md). Then each state measures, with ``getClosestPoints``, every tested pair whose AABBs come
+within the clearance.
 """
 
 from __future__ import annotations
@@ -85,7 +86,7 @@ class CollisionChecker:
         resolution: largest L2 step [rad] between states checked along an edge.
         tolerance_m: penetration depth [m] above which a pair collides.
         clearance_m: planning clearance [m]: inside :meth:`motion`, the distance every tested pair must keep
-            (less where an endpoint is closer); 0 switches the clearance rule off.
+            (less where an endpoint puts it close); 0 switches the clearance rule off.
         n_state_checks: state checks so far (``is_valid`` calls plus states inside ``check_motion``).
         time_in_checks_s: wall time spent in ``is_valid`` and ``check_motion`` [s].
         n_unconfirmed_contacts: reported penetrations that ``getClosestPoints`` did not confirm
@@ -182,8 +183,9 @@ class CollisionChecker:
 
     def begin_motion(self, *endpoints: np.ndarray) -> None:
         """Judge states by the clearance rule from now on: every tested pair must keep its need, the
-        clearance, or its smallest distance at an endpoint where that is smaller (never below
-        ``-tolerance_m``). The arm is left where it was. With ``clearance_m == 0`` nothing changes."""
+        clearance, or, where an endpoint puts it closer than 1.5 clearances, its smallest distance there less
+        half the clearance (never below ``-tolerance_m``; :func:`~.clearance.endpoint_needs`). The arm is
+        left where it was. With ``clearance_m == 0`` nothing changes."""
         if self.clearance_m <= 0:
             self._needs = None
             return

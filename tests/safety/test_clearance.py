@@ -94,7 +94,7 @@ def test_an_edge_grazing_within_the_tolerance_is_rejected_inside_a_motion(graze_
 @pytest.mark.parametrize("name", CHECKER_NAMES)
 def test_a_start_inside_the_clearance_but_free_still_plans(name: str) -> None:
     """A start 1 mm from the plate (free, but inside the 2 mm clearance) is valid for its own query, which
-    plans to the far end and keeps at least that millimetre all along."""
+    plans to the far end and keeps the pair at least its need apart, 1 mm less half the clearance."""
     with World.from_spec(WorldSpec(bodies=(_plate(1e-3),))) as world:
         _, q_b = _ends()
         gap = _closest_to_plate(world, BASE_Q)
@@ -106,7 +106,13 @@ def test_a_start_inside_the_clearance_but_free_still_plans(name: str) -> None:
         assert result.status is MotionStatus.SOLVED and result.path is not None
         assert validate_path(world, result.path).ok
         dense = [a + (b - a) * t for a, b in itertools.pairwise(result.path) for t in np.linspace(0, 1, 50)]
-        assert min(_closest_to_plate(world, q) for q in dense) > gap - 1e-4
+        need = gap - DEFAULT_CLEARANCE_M / 2  # the rule of docs/safety.md
+        with checker.motion(BASE_Q, q_b):
+            assert checker.is_valid(BASE_Q)
+            plate = world.body_id("plate")
+            needs = [checker.need_of((world.robot, link, plate, -1)) for link in world.geometric_links]
+            assert min(needs) == pytest.approx(need)
+        assert min(_closest_to_plate(world, q) for q in dense) > need - 1e-4
 
 
 def test_both_checkers_measure_the_pairs_the_bound_model_tests() -> None:
