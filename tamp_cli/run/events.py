@@ -32,7 +32,10 @@ class StepStatus(enum.Enum):
     * ``SYMBOLIC``: an ordering action with no motion (``allow_next_pick``, ``allow_wiping``);
     * ``MOTION_FAILED``: no motion was found (the failure is explained to the task planner or ends the run);
     * ``EXECUTION_FAILED``: executed, but an object left the arm's reach;
-    * ``DIVERGED``: executed, but the simulation differs from the plan in task-level facts (replan).
+    * ``DIVERGED``: executed, but the simulation differs from the plan in task-level facts (replan);
+    * ``COLLIDED``: executed as planned, but the arm or the held object hit something the plan did not allow
+      (the audit found a penetration deeper than the tolerance, or an unplanned contact pushed harder than
+      :data:`tamp_cli.run.collided.HARD_CONTACT_N`); set after execution, the step counts as executed.
     """
 
     RUNNING = "running"
@@ -40,6 +43,7 @@ class StepStatus(enum.Enum):
     SYMBOLIC = "symbolic"
     MOTION_FAILED = "motion_failed"
     EXECUTION_FAILED = "execution_failed"
+    COLLIDED = "collided"
     DIVERGED = "diverged"
 
 

@@ -19,12 +19,13 @@ from typing import Any, NoReturn
 
 from tamp_cli.atomic import ensure_dir
 from tamp_cli.errors import NoPlanError
-from tamp_cli.execution.audit import audit_execution
+from tamp_cli.execution.audit import AuditPair, audit_execution
 from tamp_cli.execution.executor import PhysicsExecutor
 from tamp_cli.execution.verify import GoalCheck, verify_goals
 from tamp_cli.motion.actions import ActionPlanner
 from tamp_cli.motion.context import MotionContext, MotionSettings
 from tamp_cli.motion.trajectory import Segment
+from tamp_cli.run.collided import mark_collided
 from tamp_cli.run.events import (
     AttemptOutcome,
     EventHandler,
@@ -77,6 +78,7 @@ def run_scenario(
         runner = _Runner(scenario, options, planning, execution, report, executed, emit)
         runner.run()
         runner.audit()
+        runner.mark_collided()
     except BaseException as exc:
         report.status = RunStatus.FAILED
         report.message = f"interrupted by {type(exc).__name__}: {exc}"
@@ -127,6 +129,7 @@ class _Runner:
 
             recorder = Recorder(execution)
         self.steps = StepRunner(scenario, self.ctx, self.actions, executor, report, executed, emit, recorder)
+        self.unallowed: list[AuditPair] = []
 
     def run(self) -> None:
         home = self.actions.scene.home_q
@@ -166,6 +169,12 @@ class _Runner:
         )
         self.report.audit = result.as_dict()
         self.report.audit["summary"] = result.summary()
+        self.unallowed = list(result.unallowed)
+
+    def mark_collided(self) -> None:
+        """Mark the ``ok`` steps that hit something the plan did not allow (:mod:`tamp_cli.run.collided`)."""
+        for entry in mark_collided(self.steps.segment_steps, self.unallowed, self.steps.executor.monitor.events):
+            log.info("step %d %s collided: %s", entry.index + 1, entry.action, entry.message)
 
     def _task_plan(self, facts: TaskFacts, attempt: int, reason: str) -> TaskPlan:
         log.info("task planning with Fast Downward (attempt %d: %s)", attempt + 1, reason)

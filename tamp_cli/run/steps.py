@@ -71,6 +71,8 @@ class StepRunner:
         self.release_offsets = {f.object: f.offset_m for f in scenario.faults if isinstance(f, ReleaseOffsetFault)}
         self.missed: dict[str, int] = {}
         self.checks: dict[int, dict[str, Any] | None] = {}  # id(outcome) -> how its path was verified
+        #: The step of every executed segment, by its position in the executed sequence.
+        self.segment_steps: dict[int, ActionReport] = {}
 
     # ------------------------------------------------------------------------------------ a plan
     def follow(self, plan: TaskPlan, facts: TaskFacts, attempt: int) -> Replan | None:
@@ -99,6 +101,8 @@ class StepRunner:
             return self._motion_failed(entry, step, facts, motion.failure)
         log.info("step %d/%d %s: executing %d segments under physics", index + 1, len(plan), step, len(motion.segments))
         outcomes = self.execute(motion)
+        first = len(self.executor.outcomes) - len(outcomes)
+        self.segment_steps.update(dict.fromkeys(range(first, first + len(outcomes)), entry))
         entry.segments = [_outcome_dict(o, self.checks.get(id(o))) for o in outcomes]
         entry.unplanned_contacts = sum(len(o.contacts) for o in outcomes)
         expected = apply_effects(facts, step)
