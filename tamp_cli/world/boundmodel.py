@@ -352,6 +352,8 @@ def build_model(world: World, cell_m: float = COVER_CELL_M) -> BoundModel:
         np.zeros((len(parts), 7)),
         np.zeros((len(parts), 7)),
         np.zeros(len(parts), dtype=bool),
+        np.zeros(len(parts)),
+        np.zeros(len(parts)),
     )
     edge = (np.zeros((len(tests), 2), dtype=np.int64), np.zeros(len(parts), dtype=bool))
     part_keys = [(p[1], p[2]) for p in parts]

@@ -28,14 +28,17 @@ environments", IEEE T-RO 21(3), 2005, doi:10.1109/TRO.2004.840912). With the *mo
 * ``axis_i`` (7,) int / ``axis_f`` (7, 3): the frame whose origin lies on each arm joint's axis, and the
   axis (unit) in that frame;
 * ``distal`` (7, 7): ``distal[j, i]`` is 1 when joint i lies between joint j and the end of the chain;
-* ``dj``, ``gj`` (P, 7) and ``done`` (P,): scratch;
+* ``dj``, ``gj`` (P, 7), ``done``, ``vt`` and ``at`` (P,): scratch;
 
 ``dj[p, j]`` = the distance of part p's bounding ball centre from joint j's axis at the state plus its
 radius (at most ``R_j``) bounds every point's distance from the axis there, and ``gj[p, j]`` =
 ``sum_i distal[j, i] dstep_i R_i`` bounds how fast that distance grows per step (only the joints between j
 and the part move a point relative to j's axis). ``k`` steps away a test's sides approach by at most
 ``min(k mu, k b + k^2 a)`` with ``b = sum_j dstep_j dj`` and ``a = sum_j dstep_j gj / 2`` over the test's
-joints (the integral of the speed bound ``sum_j dstep_j (dj + t gj)``). Proof: ``docs/planners.md``.
+joints (the integral of the speed bound ``sum_j dstep_j (dj + t gj)``). A part against an obstacle also
+moves at most ``k vt + k^2 at / 2``: ``vt[p]`` bounds the speed of its points at the state itself (the
+velocity of its bounding ball's centre and its angular velocity, for the signed step ``sstep``), ``at[p]``
+how fast that speed can change. Proof: ``docs/planners.md``.
 """
 
 from __future__ import annotations
@@ -207,8 +210,11 @@ def _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose,
 
 
 @njit(cache=True)
-def _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj):
-    """Fill ``dj[p]`` and ``gj[p]`` at the posed state (see the module docstring)."""
+def _tight_part(p, dstep, sstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj, vt, at):
+    """Fill ``dj[p]``, ``gj[p]``, ``vt[p]`` and ``at[p]`` at the posed state (see the module docstring)."""
+    vx_ = vy_ = vz_ = 0.0  # the velocity of the bounding ball's centre per signed step ``sstep`` [m]
+    ox = oy = oz = 0.0  # the part's angular velocity per step [rad]
+    acc = 0.0
     for j in range(7):
         if part_r[p, j] == 0.0:
             dj[p, j] = 0.0
@@ -224,16 +230,39 @@ def _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, 
         d = math.sqrt(wx * wx + wy * wy + wz * wz) + part_f[p, 3] + AXIS_SLACK_M
         dj[p, j] = min(d, part_r[p, j])
         g = 0.0
+        turn = 0.0  # how fast the axis itself turns: the joints before j
         for i in range(7):
             if distal[j, i] != 0.0:
                 g += dstep[i] * part_r[p, i]
+            if distal[i, j] != 0.0:
+                turn += dstep[i]
         gj[p, j] = g
+        s = sstep[j]
+        vx_ += s * (uy * vz - uz * vy)
+        vy_ += s * (uz * vx - ux * vz)
+        vz_ += s * (ux * vy - uy * vx)
+        ox += s * ux
+        oy += s * uy
+        oz += s * uz
+        acc += dstep[j] * (2.0 * turn * part_r[p, j] + dstep[j] * part_r[p, j] + g)
+    vt[p] = (
+        math.sqrt(vx_ * vx_ + vy_ * vy_ + vz_ * vz_)
+        + math.sqrt(ox * ox + oy * oy + oz * oz) * part_f[p, 3]
+        + AXIS_SLACK_M * (abs(ox) + abs(oy) + abs(oz))
+    )
+    at[p] = acc
 
 
 @njit(cache=True)
-def _steps_within(gap, mu, b, a):
-    """The most steps ``k`` with ``min(k mu, k b + k^2 a) <= gap`` (``gap`` >= 0), as a float."""
+def _steps_within(gap, mu, b, a, v, c):
+    """The most steps ``k`` with ``min(k mu, k b + k^2 a, k v + k^2 c) <= gap`` (``gap`` >= 0), as a float."""
     best = math.floor(gap / mu) if mu > 0.0 else 1e18
+    return max(best, _quadratic_steps(gap, b, a), _quadratic_steps(gap, v, c))
+
+
+@njit(cache=True)
+def _quadratic_steps(gap, b, a):
+    """The most steps ``k`` with ``k b + k^2 a <= gap`` (``gap`` >= 0, ``b``, ``a`` >= 0), as a float."""
     if a > 0.0:
         k = math.floor((math.sqrt(b * b + 4.0 * a * gap) - b) / (2.0 * a))
     elif b > 0.0:
@@ -242,7 +271,7 @@ def _steps_within(gap, mu, b, a):
         k = 1e18
     while k > 0 and k * b + k * k * a > gap:
         k -= 1  # rounding of the root
-    return max(best, k)
+    return k
 
 
 @njit(cache=True)
@@ -282,6 +311,9 @@ def _radius(
     dj,
     gj,
     done,
+    vt,
+    at,
+    sstep,
     k,
     span,
     posed_p,
@@ -331,16 +363,21 @@ def _radius(
             lb = math.sqrt(gx * gx + gy * gy + gz * gz) - part_f[a, 3] - part_f[b, 3]
         if lb >= need:
             if tight:
-                _widen(span, t, k, _steps_within(lb - margin, mu, mu, 0.0))
+                _widen(span, t, k, _steps_within(lb - margin, mu, mu, 0.0, mu, 0.0))
             continue
         # The motion bound at this state: ``k b + k^2 a`` for k steps.
         lin = 0.0
         quad = 0.0
+        tv = mu  # the bound from the velocity at the state: ``k tv + k^2 ta`` (obstacle tests)
+        ta = 0.0
         if tight and mu > 0.0:
             for p in (a, b) if kind == 1 else (a, a):
                 if not done[p]:
-                    _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj)
+                    _tight_part(p, dstep, sstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj, vt,
+                                at)  # fmt: skip
                     done[p] = True
+            if kind == 0:
+                tv, ta = vt[a], 0.5 * at[a]
             for j in range(7):
                 if kind == 0 or part_r[b, j] == 0.0:
                     lin += dstep[j] * dj[a, j]
@@ -349,9 +386,9 @@ def _radius(
                     lin += dstep[j] * dj[b, j]
                     quad += dstep[j] * gj[b, j]
             quad *= 0.5
-            need = margin + min(mu * radius, lin * radius + quad * radius * radius)
+            need = margin + min(mu * radius, lin * radius + quad * radius * radius, tv * radius + ta * radius * radius)
             if lb >= need:
-                _widen(span, t, k, _steps_within(lb - margin, mu, lin, quad))
+                _widen(span, t, k, _steps_within(lb - margin, mu, lin, quad, tv, ta))
                 continue
         else:
             lin = mu
@@ -361,7 +398,7 @@ def _radius(
                     _pose_part(p, part_i, ball, rot, org, pose, wc)
                     posed_p[p] = True
         few = min(radius, GJK_BELOW_STEPS)
-        need_gjk = margin + min(mu * few, lin * few + quad * few * few)
+        need_gjk = margin + min(mu * few, lin * few + quad * few * few, tv * few + ta * few * few)
         if kind == 0:
             lb = _obstacle_bound(
                 a, b, need, need_gjk, margin, part_i, part_f, ball, wc, bc, piece_i, piece_f, pose, verts,
@@ -375,7 +412,7 @@ def _radius(
         if not lb > margin:
             return -(t + 1)
         if mu > 0.0:
-            steps = _steps_within(lb - margin, mu, lin, quad)
+            steps = _steps_within(lb - margin, mu, lin, quad, tv, ta)
             if tight:
                 _widen(span, t, k, steps)
             if steps < radius:
@@ -439,7 +476,7 @@ def state_radius(
     return _radius(
         q, dstep, want, start, posed, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
         piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
-        False, np.zeros(1, dtype=np.int64), no_f, no_f, no_f, no_f, np.zeros(1, dtype=np.bool_), 0,
+        False, np.zeros(1, dtype=np.int64), no_f, no_f, no_f, no_f, np.zeros(1, dtype=np.bool_), dstep, dstep, dstep, 0,
         np.zeros((1, 2), dtype=np.int64), np.zeros(1, dtype=np.bool_),
     )  # fmt: skip
 
@@ -478,6 +515,9 @@ def edge_radius(
     dj,
     gj,
     done,
+    vt,
+    at,
+    sstep,
     k,
     span,
     posed_p,
@@ -489,24 +529,26 @@ def edge_radius(
     return _radius(
         q, dstep, want, 0, False, margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
         piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint,
-        True, axis_i, axis_f, distal, dj, gj, done, k, span, posed_p,
+        True, axis_i, axis_f, distal, dj, gj, done, vt, at, sstep, k, span, posed_p,
     )  # fmt: skip
 
 
 @njit(cache=True)
-def part_motion(q, dstep, k, base, steps_i, steps_c, part_i, part_f, part_r, ball, rot, org, pose, wc, bc, axis_i,
-                axis_f, distal, dj, gj, out):  # fmt: skip
+def part_motion(q, sstep, k, base, steps_i, steps_c, part_i, part_f, part_r, ball, rot, org, pose, wc, bc, axis_i,
+                axis_f, distal, dj, gj, done, vt, at, out):  # fmt: skip
     """``out[p]``: the bound [m] :func:`edge_radius` uses on how far any point of part p moves in the world
-    within ``k`` steps of ``dstep`` [rad] from ``q`` (tests of the bound)."""
+    within ``k`` steps of ``sstep`` [rad] (signed, per joint) from ``q`` (tests of the bound)."""
     _pose_parts(q, base, steps_i, steps_c, part_i, part_f, ball, rot, org, pose, wc, bc)
+    dstep = np.abs(sstep)
     for p in range(part_i.shape[0]):
-        _tight_part(p, dstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj)
+        _tight_part(p, dstep, sstep, rot, org, part_f, part_r, bc, axis_i, axis_f, distal, dj, gj, vt, at)
+        done[p] = True
         mu = lin = quad = 0.0
         for j in range(7):
             mu += dstep[j] * part_r[p, j]
             lin += dstep[j] * dj[p, j]
             quad += dstep[j] * gj[p, j]
-        out[p] = min(mu * k, lin * k + 0.5 * quad * k * k)
+        out[p] = min(mu * k, lin * k + 0.5 * quad * k * k, vt[p] * k + 0.5 * at[p] * k * k)
 
 
 @njit(cache=True)
@@ -547,6 +589,8 @@ def edge_scan(
     dj,
     gj,
     done,
+    vt,
+    at,
     span,
     posed_p,
 ):
@@ -560,9 +604,11 @@ def edge_scan(
     """
     dof = qa.shape[0]
     dstep = np.empty(dof)
+    sstep = np.empty(dof)
     q = np.empty(dof)
     for i in range(dof):
-        dstep[i] = abs(qb[i] - qa[i]) / n
+        sstep[i] = (qb[i] - qa[i]) / n
+        dstep[i] = abs(sstep[i])
     if start == 0:
         for k in range(n + 1):
             covered[k] = False
@@ -584,7 +630,7 @@ def edge_scan(
         r = edge_radius(
             q, dstep, wants[pos], margin, base, steps_i, steps_c, part_i, part_f, part_r, ball, piece_i,
             piece_f, verts, unit_i, unit_f, tests, rot, org, pose, wc, bc, mu_p, w, g, hint, axis_i, axis_f,
-            distal, dj, gj, done, k, span, posed_p,
+            distal, dj, gj, done, vt, at, sstep, k, span, posed_p,
         )  # fmt: skip
         evaluations += 1
         if r < 0:

@@ -84,7 +84,7 @@ def test_no_point_moves_farther_than_the_motion_bound(
             d[rng.permutation(7)[:5]] = 0.0
         step = 0.01 * d / np.linalg.norm(d)
         k = int(rng.integers(1, 60))
-        part_motion(q, np.abs(step), k, *args[:7], *scratch[:5], *motion[:5], bound)
+        part_motion(q, step, k, *args[:7], *scratch[:5], *motion, bound)
         dj, gj = motion[3][movers], motion[4][movers]
         here, _ = _world_points(world, q, parts, motion[0], motion[1])
         for t in [*range(-2 * k, 0), *range(1, 2 * k + 1)]:
@@ -114,7 +114,7 @@ def test_the_state_motion_bound_proves_more_and_never_clears_a_colliding_state(w
         step = 0.01 * d / np.linalg.norm(d)
         span, posed = model.edge
         span[:] = (1, 0)  # a new edge: nothing proven yet
-        r = edge_radius(q, np.abs(step), 200, 1e-5, *args, *scratch, *motion, 0, span, posed)
+        r = edge_radius(q, np.abs(step), 200, 1e-5, *args, *scratch, *motion, step, 0, span, posed)
         r0 = state_radius(q, np.abs(step), 200, 0, False, 1e-5, *args, *scratch)
         assert (r < 0) == (r0 < 0)
         larger += r > r0
