@@ -213,7 +213,7 @@ class BoundChecker(CollisionChecker):
             order, wants = _order_arrays(n)
             covered, pos, margin = self._covered, 0, self.clear_margin()
             while True:
-                pos, evaluations = _edge_scan(
+                pos, evaluations, first = _edge_scan(
                     a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered,
                     *model.motion, *model.edge,
                 )  # fmt: skip
@@ -222,7 +222,7 @@ class BoundChecker(CollisionChecker):
                     break
                 k = int(order[pos])
                 state = q_b if k == n else q_a + (k / n) * delta
-                if not self._exact(state, end if k == n else state.tolist(), model):
+                if not self._exact(state, end if k == n else state.tolist(), model, first):
                     self.n_state_checks += pos + 1
                     return False
                 covered[k] = True
@@ -253,20 +253,21 @@ class BoundChecker(CollisionChecker):
         self.n_pybullet_states += 1
         return self._free(values)
 
-    def _exact(self, q: np.ndarray, values: list[float], model: BoundModel) -> bool:
-        """PyBullet's verdict on a state the bounds did not clear."""
+    def _exact(self, q: np.ndarray, values: list[float], model: BoundModel, first: int = -1) -> bool:
+        """PyBullet's verdict on a state the bounds did not clear (``first``: the first test they did not
+        clear, with every earlier test proven clear and the state posed in the scratch; -1: unknown)."""
         if self.exact == "pairs":
-            return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model)
+            return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model, first)
         self.n_pybullet_states += 1
         return self._free(values)
 
-    def _pairs_free(self, q: np.ndarray, values: list[float], model: BoundModel) -> bool:
+    def _pairs_free(self, q: np.ndarray, values: list[float], model: BoundModel, first: int = -1) -> bool:
         """Free at ``q`` unless ``getClosestPoints`` finds a pair whose bound is not clear closer than its need
         (deeper than the tolerance outside a motion; the other pairs cannot be that close). Pairs are
         scanned in test order and measured as soon as one is found, so a colliding state usually costs one
-        query."""
+        query. With ``first`` (see :meth:`_exact`) the scan resumes there."""
         scratch, margin = model.scratch, self.clear_margin()
-        t = -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, margin, *model.args, *scratch)
+        t = first if first >= 0 else -1 - _state_radius(q, _ZERO_STEP, 0, 0, False, margin, *model.args, *scratch)
         if t < 0:
             return True
         if self.prove and _proven_state(q, t, margin, self.tolerance_m + PROOF_SLACK_M, model.args, scratch,

@@ -410,6 +410,11 @@ def _radius(
                 hint, t,
             )  # fmt: skip
         if not lb > margin:
+            if tight:  # the caller resumes at ``t`` with every part posed (see :func:`edge_scan`)
+                for p in range(n_parts):
+                    if not posed_p[p]:
+                        _pose_part(p, part_i, ball, rot, org, pose, wc)
+                        posed_p[p] = True
             return -(t + 1)
         if mu > 0.0:
             steps = _steps_within(lb - margin, mu, lin, quad, tv, ta)
@@ -595,7 +600,9 @@ def edge_scan(
     posed_p,
 ):
     """Walk the states of the edge ``qa -> qb`` (cut into ``n`` steps) in ``order`` from position ``start``
-    and return (the position of the first state the bounds do not clear, or -1; bound evaluations).
+    and return (the position of the first state the bounds do not clear, or -1; bound evaluations; the
+    first test not cleared there, or -1). Every test before that one is proven clear at that state, whose
+    frames and poses are left in the scratch, so its exact check can resume at that test.
 
     State ``k`` is ``qa + (k / n) (qb - qa)``, state ``n`` is ``qb``. An evaluated state clears itself and
     as many neighbours on each side as its bounds allow, at most ``wants[pos]`` (the distance to the
@@ -634,10 +641,10 @@ def edge_scan(
         )  # fmt: skip
         evaluations += 1
         if r < 0:
-            return pos, evaluations
+            return pos, evaluations, -1 - r
         for j in range(max(1, k - r), min(n, k + r) + 1):
             covered[j] = True
-    return -1, evaluations
+    return -1, evaluations, -1
 
 
 @njit(cache=True)
