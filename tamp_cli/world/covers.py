@@ -111,16 +111,25 @@ def hull_vertices(points: FloatArray) -> FloatArray:
     """The vertices of ``conv(points)``: the same hull with fewer points (a Panda link's 900 mesh vertices
     have 152 on the hull), so that support functions scan fewer. The points themselves when Qhull cannot
     build a full-dimensional hull, or when a dropped point lies more than 1 nm outside the hull Qhull built
-    (facet merging), so that the hull returned always contains every point."""
+    (facet merging), so that the hull returned always contains every point. Memoised by the points' bytes:
+    the bound model is rebuilt after every world change, from the same meshes."""
     if len(points) <= 8:
         return points
+    flat = np.ascontiguousarray(points, dtype=np.float64)
+    reduced: FloatArray = _hull_vertices(flat.tobytes(), len(flat)).copy()
+    return reduced
+
+
+@functools.lru_cache(maxsize=256)
+def _hull_vertices(key: bytes, rows: int) -> FloatArray:
+    points = np.frombuffer(key, dtype=np.float64).reshape(rows, 3)
     try:
         hull = ConvexHull(points)
     except (QhullError, ValueError):
-        return points
+        return points.copy()
     outside = points @ hull.equations[:, :3].T + hull.equations[:, 3]
     if float(outside.max()) > 1e-9:
-        return points
+        return points.copy()
     reduced: FloatArray = points[np.sort(hull.vertices)]
     return reduced
 

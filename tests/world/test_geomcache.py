@@ -70,3 +70,19 @@ def test_a_changed_mesh_file_is_read_again(folder: Path, tmp_path: Path) -> None
     assert len(small.polytopes) == len(tall.polytopes) == 1
     assert tall.polytopes[0][0][:, 2].max() == pytest.approx(0.3)  # not the stored 0.1 mesh
     assert len(list(folder.glob("mesh_inner-*.pkl"))) == 2
+
+
+def test_hull_vertices_are_memoised_by_the_points_themselves() -> None:
+    """The same points give the same vertices (from the memo, a copy each time); other points their own."""
+    from tamp_cli.world.covers import _hull_vertices, hull_vertices
+
+    rng = np.random.default_rng(8)
+    points = rng.normal(size=(200, 3))
+    before = _hull_vertices.cache_info().hits
+    first, again = hull_vertices(points), hull_vertices(points.copy())
+    assert _hull_vertices.cache_info().hits == before + 1 and again is not first
+    np.testing.assert_array_equal(first, again)
+    moved = points.copy()
+    moved[0] *= 10.0  # now a vertex for sure
+    assert any(np.array_equal(v, moved[0]) for v in hull_vertices(moved))
+    assert not any(np.array_equal(v, moved[0]) for v in first)
