@@ -57,6 +57,8 @@ FloatArray = npt.NDArray[np.float64]
 #: tolerance adds 0.1 mm more); 10 µm covers the rounding of the kinematics and of the distance formulas.
 CLEAR_MARGIN_M = 1e-5
 _ZERO_STEP = np.zeros(7)
+#: Free edge ends kept (:meth:`BoundChecker._known_free_end`); more than a planner's trees hold.
+_ENDS_KEPT = 20_000
 _DIST = pb.CONTACT_DISTANCE
 # The compiled kernels, typed loosely (numba's dispatchers declare no argument list).
 _edge_scan: Any = statekernels.edge_scan
@@ -124,6 +126,9 @@ class BoundChecker(CollisionChecker):
         self.n_proven_collisions = 0
         self.prove = bool(prove)
         self._covered = np.zeros(64, dtype=np.bool_)
+        # Edge ends this checker found free, and the rules they were found under (model, motion rule).
+        self._free_ends: set[bytes] = set()
+        self._ends_rule: tuple[object, object] = (None, None)
         self._inner: tuple[BoundModel, tuple[npt.NDArray[np.generic], ...]] | None = None
 
     def reset_counters(self) -> None:
@@ -212,9 +217,10 @@ class BoundChecker(CollisionChecker):
             b = np.ascontiguousarray(q_b, dtype=np.float64)
             order, wants = _order_arrays(n)
             covered, pos, margin = self._covered, 0, self.clear_margin()
+            known = self._known_free_end(b, model)
             while True:
                 pos, evaluations, first = _edge_scan(
-                    a, b, n, order, wants, pos, margin, *model.args, *model.scratch, covered,
+                    a, b, n, order, wants, pos, known, margin, *model.args, *model.scratch, covered,
                     *model.motion, *model.edge,
                 )  # fmt: skip
                 self.n_bound_evaluations += int(evaluations)
@@ -224,15 +230,33 @@ class BoundChecker(CollisionChecker):
                 state = q_b if k == n else q_a + (k / n) * delta
                 if not self._exact(state, end if k == n else state.tolist(), model, first):
                     self.n_state_checks += pos + 1
+                    if pos > 0:  # the end state comes first in the order: it was found free
+                        self._free_ends.add(b.tobytes())
                     return False
                 covered[k] = True
                 pos += 1
             self.n_state_checks += n
+            self._free_ends.add(b.tobytes())
             return True
         finally:
             self.time_in_checks_s += time.perf_counter() - t0
 
     # ------------------------------------------------------------------------------- internals
+    def _known_free_end(self, q_b: np.ndarray, model: BoundModel) -> bool:
+        """Whether an earlier edge check found the state ``q_b`` free under the rules in force now (the same
+        model, so the same world and allowed contacts, and the same motion rule). A planner asks about many
+        edges that end at one node (RRT*'s choose-parent and rewiring, CONNECT): that state's verdict is
+        then reused instead of evaluated again. Forgotten whenever the rules change."""
+        rule = (model, self._needs)
+        if (
+            self._ends_rule[0] is not model
+            or self._ends_rule[1] is not self._needs
+            or len(self._free_ends) > _ENDS_KEPT
+        ):
+            self._free_ends.clear()
+            self._ends_rule = rule
+        return q_b.tobytes() in self._free_ends
+
     def _free_bounded(self, q: np.ndarray, values: list[float]) -> bool:
         """Collision-free at ``q``: cleared by the bounds, or else by PyBullet."""
         w = self.world

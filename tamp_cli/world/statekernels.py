@@ -564,6 +564,7 @@ def edge_scan(
     order,
     wants,
     start,
+    known_end,
     margin,
     base,
     steps_i,
@@ -608,6 +609,8 @@ def edge_scan(
     as many neighbours on each side as its bounds allow, at most ``wants[pos]`` (the distance to the
     nearest state earlier in the order, less one); ``covered`` (>= n + 1) keeps what is cleared between
     calls and is reset when ``start`` is 0. The caller decides an uncleared state and resumes after it.
+    With ``known_end`` the caller already knows ``qb`` is free (it decided that very state under the same
+    rules), and it is not evaluated.
     """
     dof = qa.shape[0]
     dstep = np.empty(dof)
@@ -619,6 +622,7 @@ def edge_scan(
     if start == 0:
         for k in range(n + 1):
             covered[k] = False
+        covered[n] = known_end
         for t in range(span.shape[0]):
             span[t, 0] = 1
             span[t, 1] = 0

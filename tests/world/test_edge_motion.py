@@ -165,3 +165,43 @@ def test_what_an_edge_scan_proves_per_test_holds_at_its_ends(world: World, check
                 assert not points, (model.part_names[model.args[12][t, 1]], model.test_keys[t], q, end, k, lo, hi)
                 ends += 1
     assert ends > 5000 and 10 < free < 90, (ends, free)
+
+
+def test_a_known_free_end_is_reused_only_under_the_same_rules(world: World, checker: CollisionChecker) -> None:
+    """Edges from many states to one node (as RRT*'s choose-parent asks): the verdicts and state counts are
+    the PyBullet checker's, and the node is evaluated once. After the world changes under it (the mug moved
+    onto the hand), the same edge is checked again and fails."""
+    from tamp_cli.world.boundcheck import BoundChecker
+
+    reference, bound = CollisionChecker(world), BoundChecker(world)
+    rng = np.random.default_rng(3)
+    node = rng.uniform(world.lower, world.upper)
+    while not reference.is_valid(node):
+        node = rng.uniform(world.lower, world.upper)
+    starts = []
+    while len(starts) < 40:
+        d = rng.normal(size=7)
+        q = np.clip(node + rng.uniform(0.05, 1.5) * d / np.linalg.norm(d), world.lower, world.upper)
+        if reference.is_valid(q):
+            starts.append(q)
+    evaluations = []
+    for q in starts:
+        reference.reset_counters()
+        bound.reset_counters()
+        assert bound.check_motion(q, node) == reference.check_motion(q, node)
+        assert bound.n_state_checks == reference.n_state_checks
+        evaluations.append(bound.n_bound_evaluations)
+    unknown = []
+    for q in starts:  # each edge by a checker that has seen no other
+        fresh = BoundChecker(world)
+        fresh.check_motion(q, node)
+        unknown.append(fresh.n_bound_evaluations)
+    assert evaluations[0] == unknown[0] and sum(evaluations) < sum(unknown)
+    # A short edge: its only state is the node. Free now; then the mug sits on the hand.
+    near = node + 1e-3 * (starts[0] - node) / np.linalg.norm(starts[0] - node)
+    assert bound.check_motion(near, node) and reference.check_motion(near, node)
+    world.set_joints(node)
+    hand = world.link_pose(world.hand_link)[0]
+    world.set_object_pose("mug", hand, (0.0, 0.0, 0.0, 1.0))
+    assert not reference.check_motion(near, node)
+    assert not bound.check_motion(near, node)
