@@ -1,8 +1,7 @@
 """Straight-line tool motions in task space, followed through IK waypoint by waypoint.
 
 Used for approach, lift, retreat and the wipe strokes: the tool centre moves along a polyline at a fixed
-orientation, IK is solved every ``step_m`` from the previous configuration (Newton steps on the calibrated
-chain, :func:`~tamp_cli.world.ik.solve_ik_near`, else PyBullet's solver seeded there), and the result is
+orientation, IK is solved every ``step_m`` seeded with the previous configuration, and the result is
 accepted only if no joint jumps (a jump means IK switched branch) and every joint-space edge between
 waypoints passes the collision checker, with the planning clearance between its two waypoints
 (docs/safety.md, "The planning clearance").
@@ -20,7 +19,7 @@ from numpy.typing import NDArray
 
 from tamp_cli.geometry import Quat, Vec3
 from tamp_cli.world.collision import CollisionChecker
-from tamp_cli.world.ik import IKStatus, solve_ik, solve_ik_near
+from tamp_cli.world.ik import IKStatus, solve_ik
 from tamp_cli.world.world import World
 
 FloatArray = NDArray[np.float64]
@@ -69,9 +68,7 @@ def follow_line(
     waypoints = [np.asarray(q_start, dtype=float)]
     for k, target in enumerate(polyline_points(points, step_m)[1:], start=1):
         previous = waypoints[-1]
-        ik = solve_ik_near(world, checker, target, quat_xyzw, previous) or solve_ik(
-            world, checker, target, quat_xyzw, seeds=1, rng=rng, q_hint=previous
-        )
+        ik = solve_ik(world, checker, target, quat_xyzw, seeds=1, rng=rng, q_hint=previous)
         if ik.status is not IKStatus.OK or ik.q is None:
             pair = f" ({ik.colliding_pair[0]} vs {ik.colliding_pair[1]})" if ik.colliding_pair else ""
             return CartesianResult(False, None, f"IK {ik.status.value} at waypoint {k}{pair}")

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import enum
 import math
-import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -21,9 +20,7 @@ import numpy as np
 import pybullet
 
 from tamp_cli.world import robot
-from tamp_cli.world.bounds import rotation
 from tamp_cli.world.collision import CollisionChecker
-from tamp_cli.world.kinematics import Kinematics
 from tamp_cli.world.world import World
 
 #: Calls of PyBullet's IK per seed: the first pulls towards the seed (null space ``restPoses``), which
@@ -36,11 +33,6 @@ _POLISHED_M = 1e-6
 _POLISHED_RAD = 1e-5
 #: Standard deviation [rad] of the seed perturbations around home, growing with the attempt index.
 _SEED_SIGMA_RAD = (0.3, 0.6, 1.0)
-#: :func:`solve_ik_near`: Newton steps at most, the errors [m], [rad] of the chain at which it stops, and
-#: the damping (squared, [m^2]) that keeps a step finite near a singularity.
-_NEAR_STEPS = 6
-_NEAR_M, _NEAR_RAD = 1e-9, 1e-8
-_NEAR_DAMPING = 1e-12
 
 
 class IKStatus(enum.Enum):
@@ -181,90 +173,6 @@ def solve_ik(
     finally:
         world.set_fingers(previous_fingers)
         world.set_joints(previous_q)
-
-
-def solve_ik_near(
-    world: World,
-    checker: CollisionChecker,
-    target_pos: np.ndarray | tuple[float, float, float],
-    target_quat_xyzw: np.ndarray | tuple[float, float, float, float],
-    q_start: np.ndarray,
-) -> IKResult | None:
-    """The configuration nearest ``q_start`` [rad] that puts the end effector at the target pose, by
-    Newton steps on the Panda's calibrated kinematic chain (:class:`~tamp_cli.world.kinematics.Kinematics`),
-    for targets close to where ``q_start`` puts it (the next waypoint of a tool line).
-
-    Each step is the least-norm joint change (damped least squares with a negligible damping) that
-    removes the position and orientation error to first order: it converges quadratically, in two or
-    three steps for a 1 cm waypoint, where PyBullet's solver needs hundreds of damped iterations. The
-    answer is accepted only as :func:`solve_ik` accepts its own: within the joint bounds, placed by
-    PyBullet's forward kinematics within 1 µm and 1e-5 rad of the target, and collision-free for
-    ``checker``. Returns None when it is not (out of bounds, no convergence, in collision, a chain that
-    does not reproduce PyBullet's frames): then :func:`solve_ik` is the answer. The world is restored.
-    """
-    chain = _chain(world)
-    pos = np.asarray(target_pos, dtype=float)
-    quat = np.asarray(target_quat_xyzw, dtype=float)
-    if chain is None or not (np.isfinite(pos).all() and np.isfinite(quat).all() and np.isfinite(q_start).all()):
-        return None
-    kin, frames, axes = chain
-    ee = world.ee_link + 1
-    target_r = rotation(tuple((quat / np.linalg.norm(quat)).tolist()))
-    q = np.asarray(q_start, dtype=float).copy()
-    for _ in range(_NEAR_STEPS + 1):
-        rot, org = kin.frames(q[None])
-        p, r = org[0, ee], rot[0, ee]
-        error = np.concatenate([pos - p, _rotation_vector(target_r @ r.T)])
-        if np.linalg.norm(error[:3]) <= _NEAR_M and np.linalg.norm(error[3:]) <= _NEAR_RAD:
-            break
-        z = np.einsum("kij,kj->ki", rot[0, frames], axes)  # joint axes in the world (7, 3)
-        jac = np.vstack([np.cross(z, p - org[0, frames]).T, z.T])  # (6, 7)
-        q = q + jac.T @ np.linalg.solve(jac @ jac.T + _NEAR_DAMPING * np.eye(6), error)
-    else:
-        return None
-    if not (np.all(q >= checker.lower) and np.all(q <= checker.upper)):
-        return None
-    previous_q = world.joints()
-    try:
-        p_err, r_err = _errors(world, q, pos, quat)
-        if not (p_err <= _POLISHED_M and r_err <= _POLISHED_RAD) or not checker.is_valid(q):
-            return None
-    finally:
-        world.set_joints(previous_q)
-    return IKResult(IKStatus.OK, q.copy(), p_err, r_err, 1, best_q=q.copy())
-
-
-_CHAINS: weakref.WeakKeyDictionary[World, tuple[Kinematics, np.ndarray, np.ndarray] | None] = (
-    weakref.WeakKeyDictionary()
-)
-
-
-def _chain(world: World) -> tuple[Kinematics, np.ndarray, np.ndarray] | None:
-    """The world's calibrated chain up to the end effector, the frames of the 7 arm joints (in column
-    order) and their axes in those frames; None when the chain does not reproduce PyBullet's frames."""
-    if world not in _CHAINS:
-        kin = Kinematics(world, (world.ee_link + 1,))
-        previous = world.joints()
-        try:
-            ok = kin.calibrate(previous)
-        finally:
-            world.set_joints(previous)
-        frames = np.array([kin.column.index(k) for k in range(7)])
-        axes = np.array([kin.axis[f] for f in frames])
-        revolute = all(kin.revolute[f] for f in frames)
-        _CHAINS[world] = (kin, frames, axes) if ok and revolute else None
-    return _CHAINS[world]
-
-
-def _rotation_vector(r: np.ndarray) -> np.ndarray:
-    """The rotation vector [rad] (3,) of a rotation matrix (angle below pi)."""
-    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / 2
-    s = float(np.linalg.norm(v))
-    if s == 0.0:
-        return np.zeros(3)
-    angle = math.atan2(s, (float(np.trace(r)) - 1.0) / 2)
-    result: np.ndarray = v * (angle / s)
-    return result
 
 
 def _solve_from(

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet
 import pytest
 
 from tamp_cli.world.collision import CollisionChecker
-from tamp_cli.world.ik import IKResult, IKStatus, forward_kinematics, rotation_angle, solve_ik, solve_ik_near
+from tamp_cli.world.ik import IKResult, IKStatus, forward_kinematics, rotation_angle, solve_ik
 from tamp_cli.world.world import World
 
 from .conftest import DOWN_ACROSS_X
@@ -94,49 +93,3 @@ def test_reachable_only_outside_the_bounds_is_joint_limits(
     assert result.status is IKStatus.JOINT_LIMITS and result.q is None
     assert result.best_q is not None
     assert np.all(result.best_q >= checker.lower) and np.all(result.best_q <= checker.upper)  # clipped
-
-
-def test_near_solves_a_waypoint_by_newton_steps(world: World, checker: CollisionChecker, home: np.ndarray) -> None:
-    """From a configuration whose tool is 1 cm from the target: PyBullet's forward kinematics puts the answer
-    within 1 µm of the target, the joints move little, and PyBullet's solver is not called."""
-    start = home + np.array([0.3, 0.2, -0.1, 0.3, 0.1, -0.2, 0.1])
-    pos, quat = forward_kinematics(world, start)
-    target = pos + np.array([0.006, -0.005, -0.006])
-    calls = 0
-    solver = pybullet.calculateInverseKinematics
-
-    def counted(*args: object, **kwargs: object) -> object:
-        nonlocal calls
-        calls += 1
-        return solver(*args, **kwargs)
-
-    pybullet.calculateInverseKinematics = counted
-    try:
-        result = solve_ik_near(world, checker, target, quat, start)
-    finally:
-        pybullet.calculateInverseKinematics = solver
-    assert calls == 0
-    assert result is not None and result.status is IKStatus.OK and result.q is not None
-    np.testing.assert_allclose(world.joints(), home)  # the world is restored
-    reached, turned = forward_kinematics(world, result.q)
-    assert np.linalg.norm(reached - target) < 1e-6 and rotation_angle(turned, quat) < 1e-5
-    assert np.max(np.abs(result.q - start)) < 0.1
-    full = solve_ik(world, checker, target, quat, seeds=1, rng=np.random.default_rng(0), q_hint=start)
-    assert full.q is not None and np.max(np.abs(full.q - result.q)) < 0.02  # the same branch as PyBullet's
-
-
-def test_near_leaves_what_it_cannot_verify_to_the_full_solver(world: World, checker: CollisionChecker) -> None:
-    """Out of reach, outside the checker's joint bounds or in collision: None (the caller falls back to
-    solve_ik)."""
-    start = np.array([0.0, -0.4, 0.0, -2.4, 0.0, 2.0, 0.785])
-    pos, quat = forward_kinematics(world, start)
-    target = pos + np.array([0.008, 0.0, -0.006])
-    assert solve_ik_near(world, checker, (2.0, 0.0, 0.9), quat, start) is None  # out of reach
-    assert solve_ik_near(world, checker, target, quat, start) is not None
-    tight = CollisionChecker(world)
-    tight.lower, tight.upper = start - 1e-4, start + 1e-4  # the answer needs more room than this
-    assert solve_ik_near(world, tight, target, quat, start) is None
-    rng = np.random.default_rng(5)
-    colliding = next(q for q in rng.uniform(checker.lower, checker.upper, (200, 7)) if not checker.is_valid(q))
-    pos, quat = forward_kinematics(world, colliding)
-    assert solve_ik_near(world, checker, pos, quat, colliding) is None  # reached exactly, but in collision
