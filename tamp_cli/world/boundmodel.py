@@ -28,6 +28,7 @@ from tamp_cli.world.covers import (
     Balls,
     Hull,
     held_balls,
+    held_link_in_hand,
     inertial_in_link,
     link_balls,
     link_hulls,
@@ -391,18 +392,8 @@ def _held_hulls(world: World, link: int) -> list[Hull]:
     """Hulls of one link of the held object in the ``panda_hand`` frame (at the attachment's offset)."""
     att = world.attached
     assert att is not None
-    c, body = world.client, att.body
-    base_pos, base_quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=c)
-    hand = pybullet.multiplyTransforms(
-        base_pos, base_quat, *pybullet.invertTransform(att.position_in_hand_m, att.quat_in_hand_xyzw)
-    )
-    to_hand = pybullet.invertTransform(*hand)
-    if link == pb.BASE_LINK:
-        frame = (base_pos, base_quat)
-    else:
-        state = pybullet.getLinkState(body, link, physicsClientId=c)
-        frame = (state[0], state[1])
-    pose = pybullet.multiplyTransforms(*to_hand, *frame)
+    body = att.body
+    pose = held_link_in_hand(world, link)
     hulls = link_hulls(world, body, link) or []
     return [Hull(transform(pose[0], pose[1], h.points), h.grow) for h in hulls]
 

@@ -237,6 +237,26 @@ def inertial_in_link(world: World, body: int, link: int) -> tuple[tuple[float, .
     return tuple(state[_LOCAL_INERTIAL_POSITION]), tuple(state[_LOCAL_INERTIAL_ORIENTATION])
 
 
+def held_link_in_hand(world: World, link: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The pose of one link of the held object (its inertial frame; the base: the base frame) in the
+    ``panda_hand`` frame, at the attachment's offset (hand = object * inverse(object in hand))."""
+    att = world.attached
+    assert att is not None
+    c, body = world.client, att.body
+    base_pos, base_quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=c)
+    hand = pybullet.multiplyTransforms(
+        base_pos, base_quat, *pybullet.invertTransform(att.position_in_hand_m, att.quat_in_hand_xyzw)
+    )
+    to_hand = pybullet.invertTransform(*hand)
+    if link == pb.BASE_LINK:
+        frame = (base_pos, base_quat)
+    else:
+        state = pybullet.getLinkState(body, link, physicsClientId=c)
+        frame = (state[0], state[1])
+    pos, quat = pybullet.multiplyTransforms(*to_hand, *frame)
+    return tuple(pos), tuple(quat)
+
+
 def link_hulls(world: World, body: int, link: int) -> list[Hull] | None:
     """Hulls of every collision shape of one link, in its inertial frame; None if one is unbounded."""
     shapes = pybullet.getCollisionShapeData(body, link, physicsClientId=world.client)

@@ -43,7 +43,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from tamp_cli.world import pb
 from tamp_cli.world.bounds import obj_vertices, rotation
-from tamp_cli.world.covers import hull_vertices, inertial_in_link
+from tamp_cli.world.covers import held_link_in_hand, hull_vertices, inertial_in_link
 from tamp_cli.world.geomcache import cached, digest_of_file
 from tamp_cli.world.world import World
 
@@ -223,18 +223,7 @@ def held_link_inner(world: World, link: int) -> Inner:
     """Inner volumes of one link of the held object, in the ``panda_hand`` frame."""
     att = world.attached
     assert att is not None
-    c, body = world.client, att.body
-    base_pos, base_quat = pybullet.getBasePositionAndOrientation(body, physicsClientId=c)
-    hand = pybullet.multiplyTransforms(
-        base_pos, base_quat, *pybullet.invertTransform(att.position_in_hand_m, att.quat_in_hand_xyzw)
-    )
-    to_hand = pybullet.invertTransform(*hand)
-    if link == pb.BASE_LINK:
-        frame = (base_pos, base_quat)
-    else:
-        state = pybullet.getLinkState(body, link, physicsClientId=c)
-        frame = (state[0], state[1])
-    return _link_inner(world, body, link, pybullet.multiplyTransforms(*to_hand, *frame))
+    return _link_inner(world, att.body, link, held_link_in_hand(world, link))
 
 
 class InnerArrays(NamedTuple):
