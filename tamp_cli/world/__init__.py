@@ -4,8 +4,8 @@
 * :mod:`.scene` — scenario -> :class:`~tamp_cli.geometry.WorldSpec`;
 * :mod:`.collision` — :class:`~.collision.CollisionChecker`, the planners' fast state/edge checks;
 * :mod:`.boundcheck` — :class:`~.boundcheck.BoundChecker`, the same verdicts, bound-first (outer bounds
-  in :mod:`.covers`, :mod:`.boundmodel`, :mod:`.statekernels`; collision proofs in :mod:`.inscribed`,
-  :mod:`.proofkernels`);
+  in :mod:`.covers`, :mod:`.boundmodel`, :mod:`.statekernels`, :mod:`.pairkernels`; collision proofs in
+  :mod:`.inscribed`, :mod:`.proofkernels`);
 * :mod:`.recheck` — :func:`~.recheck.validate_path`, the independent stateless re-check (fenced off:
   see ``docs/safety.md``);
 * :mod:`.bounds`, :mod:`.kinematics`, :mod:`.pairtable` — proven bounding volumes, vectorised link
