@@ -49,6 +49,7 @@ from tamp_cli.world.collision import (
     edge_order,
 )
 from tamp_cli.world.inscribed import PROOF_SLACK_M, inner_arrays
+from tamp_cli.world.warmup import state_array, warm_kernels
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
@@ -130,6 +131,7 @@ class BoundChecker(CollisionChecker):
         self._free_ends: set[bytes] = set()
         self._ends_rule: tuple[object, object] = (None, None)
         self._inner: tuple[BoundModel, tuple[npt.NDArray[np.generic], ...]] | None = None
+        warm_kernels(self)  # compiled now, not inside the first (timed) planner query
 
     def reset_counters(self) -> None:
         """Zero every counter (the PyBullet checker's and :attr:`n_pybullet_states`, ...)."""
@@ -161,7 +163,7 @@ class BoundChecker(CollisionChecker):
         """``[is_valid(q) for q in states]`` for ``states`` (M, 7) [rad], as a bool array (M,): the bounds and
         the collision proofs of every state in one compiled call, PyBullet only for the states they leave."""
         t0 = time.perf_counter()
-        q_all = np.ascontiguousarray(states, dtype=np.float64).reshape(-1, 7)
+        q_all = state_array(states).reshape(-1, 7)
         m = len(q_all)
         self.n_state_checks += m
         try:
@@ -213,8 +215,7 @@ class BoundChecker(CollisionChecker):
                 return self._fallback(q_a, q_b, n, end)
             if len(self._covered) <= n:
                 self._covered = np.zeros(2 * n + 2, dtype=np.bool_)
-            a = np.ascontiguousarray(q_a, dtype=np.float64)
-            b = np.ascontiguousarray(q_b, dtype=np.float64)
+            a, b = state_array(q_a), state_array(q_b)
             order, wants = _order_arrays(n)
             covered, pos, margin = self._covered, 0, self.clear_margin()
             known = self._known_free_end(b, model)
@@ -270,8 +271,8 @@ class BoundChecker(CollisionChecker):
             return self._free(values)
         self.n_bound_evaluations += 1
         if self.exact == "pairs":
-            return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model)
-        a = np.ascontiguousarray(q, dtype=np.float64)
+            return self._pairs_free(state_array(q), values, model)
+        a = state_array(q)
         if _state_radius(a, _ZERO_STEP, 0, 0, False, self.clear_margin(), *model.args, *model.scratch) >= 0:
             return True
         self.n_pybullet_states += 1
@@ -281,7 +282,7 @@ class BoundChecker(CollisionChecker):
         """PyBullet's verdict on a state the bounds did not clear (``first``: the first test they did not
         clear, with every earlier test proven clear and the state posed in the scratch; -1: unknown)."""
         if self.exact == "pairs":
-            return self._pairs_free(np.ascontiguousarray(q, dtype=np.float64), values, model, first)
+            return self._pairs_free(state_array(q), values, model, first)
         self.n_pybullet_states += 1
         return self._free(values)
 
