@@ -14,6 +14,8 @@ obstacles aside) and measures, statelessly, every one whose PyBullet AABBs come 
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 import numpy.typing as npt
 import pybullet
@@ -31,6 +33,8 @@ SEARCH_SLACK_M = 1e-5
 #: Near an endpoint a pair may come this share of the clearance closer than it is there: a pair that an
 #: endpoint puts closer than 1.5 clearances needs only its distance there less half a clearance.
 ENDPOINT_DIP = 0.5
+#: States whose distances :meth:`NearPairs.distances_at` keeps.
+_RECENT_STATES = 8
 
 
 def _shaped_links(body: int, client: int) -> list[int]:
@@ -83,6 +87,8 @@ class NearPairs:
         self._boxes = np.zeros((0, 2, 3))
         self._a = np.zeros(0, dtype=np.int64)
         self._b = np.zeros(0, dtype=np.int64)
+        #: The last few :meth:`distances_at` answers, by everything they depend on.
+        self._recent: OrderedDict[tuple[object, ...], dict[PairKey, float]] = OrderedDict()
 
     def _refresh(self) -> None:
         w = self.world
@@ -129,6 +135,23 @@ class NearPairs:
                 out[self.keys[t]] = d
         return out
 
+    def distances_at(self, q: list[float], within: float) -> dict[PairKey, float]:
+        """:meth:`distances` with the arm at ``q`` [rad] (where it is left), or the same answer as a recent
+        call at the same state: the same joints, finger opening, obstacles (``env_version``, which also
+        changes with every attachment) and allowed-collision matrix. A tool line's consecutive edges share a
+        waypoint, so :func:`endpoint_needs` measures most waypoints twice otherwise."""
+        w = self.world
+        key = (tuple(q), within, w.finger_opening_m, w.env_version, w.acm.version)
+        hit = self._recent.get(key)
+        if hit is not None:
+            self._recent.move_to_end(key)
+            return hit
+        w.set_joints(q)
+        out = self._recent[key] = self.distances(within)
+        while len(self._recent) > _RECENT_STATES:
+            self._recent.popitem(last=False)
+        return out
+
 
 def pair_distance(client: int, key: PairKey, search_m: float) -> float:
     """The signed distance [m] of one pair by ``getClosestPoints`` with search distance ``search_m``;
@@ -144,13 +167,11 @@ def endpoint_needs(
 ) -> dict[PairKey, float]:
     """The needs [m] that differ from ``clearance_m``: for each tested pair closer than ``(1 + ENDPOINT_DIP)``
     clearances at an endpoint (arm joints [rad]), its smallest distance there less ``ENDPOINT_DIP``
-    clearances, never below ``-tolerance_m``. Keys in both orders. The arm is left at the last endpoint."""
+    clearances, never below ``-tolerance_m``. Keys in both orders. The arm may be left at any endpoint."""
     needs: dict[PairKey, float] = {}
     dip = ENDPOINT_DIP * clearance_m
-    w = near.world
     for q in endpoints:
-        w.set_joints(q)
-        for key, d in near.distances(clearance_m + dip).items():
+        for key, d in near.distances_at(q, clearance_m + dip).items():
             need = max(-tolerance_m, min(needs.get(key, clearance_m), d - dip))
             needs[key] = needs[(key[2], key[3], key[0], key[1])] = need
     return needs

@@ -130,6 +130,46 @@ def test_both_checkers_measure_the_pairs_the_bound_model_tests() -> None:
         assert any(k[0] == world.body_id("mug") for k in keys)
 
 
+def test_endpoint_distances_are_reused_only_at_the_same_state() -> None:
+    """A tool line's consecutive edges share a waypoint: its endpoint distances are measured once, and
+    measured again after anything they depend on changes (obstacles, allowed contacts, fingers)."""
+    from tamp_cli.scenario import load_scenario
+    from tamp_cli.world.acm import gripper_touch
+    from tamp_cli.world.clearance import NearPairs
+    from tests.conftest import PAPER_SCENARIO
+
+    calls = 0
+    real = NearPairs.distances
+
+    def counted(self: NearPairs, within: float) -> dict[tuple[int, int, int, int], float]:
+        nonlocal calls
+        calls += 1
+        return real(self, within)
+
+    with World.from_scenario(load_scenario(PAPER_SCENARIO)) as world:
+        near = NearPairs(world)
+        near.distances = counted.__get__(near)  # type: ignore[method-assign]
+        q = [-0.2, 0.9, 0.0, -1.6, 0.0, 2.5, 0.785]  # the hand low over the table: some pairs are near
+        first = near.distances_at(q, 0.05)
+        assert first and calls == 1
+        assert near.distances_at(q, 0.05) is first and calls == 1
+        world.set_joints(BASE_Q)
+        assert near.distances_at(q, 0.05) is first and calls == 1  # the arm is not where q puts it: same answer
+        world.set_joints(q)
+        fresh = real(near, 0.05)
+        assert first == fresh
+        for change in (
+            lambda: world.set_object_pose("mug", *world.object_pose("mug")),
+            lambda: world.set_fingers(0.01),
+        ):
+            change()
+            again = near.distances_at(q, 0.05)
+            assert again is not first and calls > 1
+            calls, first = 1, again
+        with world.acm.allowing(gripper_touch("tray1", "test", "the fingers reach around it")):
+            assert near.distances_at(q, 0.05) is not first and calls == 2
+
+
 def test_the_clearance_is_a_scenario_setting_that_the_cli_overrides(paper_yaml: str, tmp_path: Path) -> None:
     from tamp_cli.run.options import RunOptions
     from tamp_cli.scenario import load_scenario
