@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,19 +80,26 @@ def forward_kinematics(world: World, q: np.ndarray) -> tuple[np.ndarray, np.ndar
     return np.array(pos), np.array(quat)
 
 
-def rotation_angle(q1_xyzw: np.ndarray, q2_xyzw: np.ndarray) -> float:
+def rotation_angle(q1_xyzw: Sequence[float] | np.ndarray, q2_xyzw: Sequence[float] | np.ndarray) -> float:
     """Angle [rad] of the rotation between two quaternions (normalized here).
 
     Computed as ``2 atan2(|v|, |w|)`` of the relative rotation, which stays accurate for tiny angles
-    (``acos`` of the dot product turns PyBullet's float32 rounding into a 3e-4 rad "error").
+    (``acos`` of the dot product turns PyBullet's float32 rounding into a 3e-4 rad "error"). Written on
+    Python floats (5 µs instead of 60 µs with numpy's small-array calls, with the same roundings: IK checks
+    every candidate with it).
     """
-    a = np.asarray(q1_xyzw, dtype=float)
-    b = np.asarray(q2_xyzw, dtype=float)
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    ax, ay, az, aw = (float(c) for c in q1_xyzw)
+    bx, by, bz, bw = (float(c) for c in q2_xyzw)
+    na = math.sqrt(ax * ax + ay * ay + az * az + aw * aw)
+    nb = math.sqrt(bx * bx + by * by + bz * bz + bw * bw)
+    ax, ay, az, aw = ax / na, ay / na, az / na, aw / na
+    bx, by, bz, bw = bx / nb, by / nb, bz / nb, bw / nb
     # Relative rotation conj(a) * b; only |w| and |v| are needed.
-    w = a[3] * b[3] + float(np.dot(a[:3], b[:3]))
-    v = a[3] * b[:3] - b[3] * a[:3] - np.cross(a[:3], b[:3])
-    return 2.0 * math.atan2(float(np.linalg.norm(v)), abs(w))
+    w = aw * bw + (ax * bx + ay * by + az * bz)
+    vx = aw * bx - bw * ax - (ay * bz - az * by)
+    vy = aw * by - bw * ay - (az * bx - ax * bz)
+    vz = aw * bz - bw * az - (ax * by - ay * bx)
+    return 2.0 * math.atan2(math.sqrt(vx * vx + vy * vy + vz * vz), abs(w))
 
 
 _RANK = {IKStatus.OK: 0, IKStatus.IN_COLLISION: 1, IKStatus.JOINT_LIMITS: 2, IKStatus.NO_CONVERGENCE: 3}
@@ -241,6 +248,8 @@ def _ik_call(
 
 
 def _errors(world: World, q: np.ndarray, pos: np.ndarray, quat: np.ndarray) -> tuple[float, float]:
+    """Position [m] and orientation [rad] errors of the tool at ``q`` (left posed there)."""
     world.set_joints(q)
     p, r = world.link_pose(world.ee_link)
-    return float(np.linalg.norm(np.asarray(p) - pos)), rotation_angle(np.asarray(r), quat)
+    dx, dy, dz = p[0] - float(pos[0]), p[1] - float(pos[1]), p[2] - float(pos[2])
+    return math.sqrt(dx * dx + dy * dy + dz * dz), rotation_angle(r, quat)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -93,3 +95,21 @@ def test_reachable_only_outside_the_bounds_is_joint_limits(
     assert result.status is IKStatus.JOINT_LIMITS and result.q is None
     assert result.best_q is not None
     assert np.all(result.best_q >= checker.lower) and np.all(result.best_q <= checker.upper)  # clipped
+
+
+def test_rotation_angle_rounds_as_the_numpy_formula() -> None:
+    """The float version gives the numpy formula's results bit for bit (IK's convergence checks compare it
+    with thresholds, so a rounding change would move answers), tiny and large angles alike."""
+
+    def reference(q1: np.ndarray, q2: np.ndarray) -> float:
+        a, b = q1 / np.linalg.norm(q1), q2 / np.linalg.norm(q2)
+        w = a[3] * b[3] + float(np.dot(a[:3], b[:3]))
+        v = a[3] * b[:3] - b[3] * a[:3] - np.cross(a[:3], b[:3])
+        return 2.0 * math.atan2(float(np.linalg.norm(v)), abs(w))
+
+    rng = np.random.default_rng(0)
+    q1 = rng.normal(size=(5000, 4))
+    q2 = q1 + rng.normal(size=(5000, 4)) * rng.choice([1e-9, 1e-6, 1e-3, 1.0], size=(5000, 1))
+    assert [rotation_angle(a, b) for a, b in zip(q1, q2, strict=True)] == [
+        reference(a, b) for a, b in zip(q1, q2, strict=True)
+    ]
