@@ -308,6 +308,31 @@ def test_pair_tables_bound_the_distance(world: World) -> None:
             assert bound <= min(p[8] for p in points) + 1e-6
 
 
+def test_held_object_tables_bound_the_distance(world: World, checker: CollisionChecker) -> None:
+    """With a tray held, the links one or two joints from the hand get tables against it (their capsules
+    overlap the tray's; the geometry is 15 cm apart), and the tables' bounds are below PyBullet's distance."""
+    world.attach("tray1", at_q=tray_grasp(world, checker))
+    subs = _split(world, _relevant_queries(world, DEFAULT_TOLERANCE_M, DEFAULT_BASE_TOLERANCE_M))
+    plan = Prefilter(world, [q.key for _, q in subs], frozenset())
+    assert plan.calibrate(np.array(robot.HOME_Q))
+    held = [t for _, t in plan.tables if t.link_b is None]
+    assert {world.link_names[t.link_a] for t in held} == {"panda_link5", "panda_link6"}
+    qs = np.random.default_rng(8).uniform(world.lower, world.upper, (300, 7))
+    tray = world.body_id("tray1")
+    skipped = 0
+    for table in held:
+        bounds = table.bound(qs)
+        for q, bound in zip(qs, bounds, strict=True):
+            world.set_joints(q)
+            points = pybullet.getClosestPoints(world.robot, tray, 1.0, table.link_a, physicsClientId=world.client)
+            assert bound <= min(p[8] for p in points) + 1e-6, (world.link_names[table.link_a], q)
+            skipped += bound > PREFILTER_MARGIN_M
+    assert skipped > 500  # link 6 is always skipped now, link 5 mostly
+    needed = plan.needed(qs)
+    link6 = next(j for j, (_, q) in enumerate(subs) if q.key == (world.robot, 5, tray, None))
+    assert not needed[:, link6].any()
+
+
 def test_prefilter_notices_moved_obstacles(pillar_world: World) -> None:
     path = _swing(-1.0, -0.4)
     assert validate_path(pillar_world, path).ok

@@ -25,11 +25,13 @@ from tamp_cli.world.bounds import (
 )
 from tamp_cli.world.kinematics import Kinematics
 from tamp_cli.world.pairtable import PairTable
+from tamp_cli.world.recheck import kernels
 from tamp_cli.world.weak import HoldsWorld
 from tamp_cli.world.world import World
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
 
 #: A query's (body_a, link_a, body_b, link_b); a link of None means every link of that body.
 QueryKey = tuple[int, int | None, int, int | None]
@@ -41,51 +43,13 @@ _SAMPLES = 8
 _RIGID_SEARCH_M, _RIGID_NOISE_M = 0.1, 1e-6
 
 
-def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
-    """Dot products of vectors stored coordinate-first: arrays (3, ...) -> (...)."""
-    result: FloatArray = (u * v).sum(axis=0)
-    return result
-
-
-def _point_segment(p: FloatArray, a: FloatArray, d: FloatArray, dd: FloatArray) -> FloatArray:
-    """Distance from points p to segments a + t d, t in [0, 1] (arrays (3, ...); ``dd`` = d . d)."""
-    t = np.clip(_dot(p - a, d) / np.where(dd > 0.0, dd, 1.0), 0.0, 1.0)  # d == 0 gives t = 0
-    diff = p - a - t * d
-    return np.sqrt(_dot(diff, diff))
-
-
 def segment_distance(a1: FloatArray, b1: FloatArray, a2: FloatArray, b2: FloatArray) -> FloatArray:
-    """Distance [m] between segments a1-b1 and a2-b2 (arrays (3, ...), coordinate first; why: docs/safety.md)."""
-    d1, d2 = b1 - a1, b2 - a2
-    e1, e2 = _dot(d1, d1), _dot(d2, d2)
-    best = np.minimum(
-        np.minimum(_point_segment(a1, a2, d2, e2), _point_segment(b1, a2, d2, e2)),
-        np.minimum(_point_segment(a2, a1, d1, e1), _point_segment(b2, a1, d1, e1)),
-    )
-    r = a1 - a2
-    b, c, f = _dot(d1, d2), _dot(d1, r), _dot(d2, r)
-    denom = e1 * e2 - b * b
-    good = denom > 1e-12 * e1 * e2
-    safe = np.where(good, denom, 1.0)
-    s = (b * f - c * e2) / safe
-    t = (e1 * f - b * c) / safe
-    inside = good & (s >= 0.0) & (s <= 1.0) & (t >= 0.0) & (t <= 1.0)
-    if np.any(inside):
-        diff = r + np.clip(s, 0.0, 1.0) * d1 - np.clip(t, 0.0, 1.0) * d2
-        best = np.where(inside, np.minimum(best, np.sqrt(_dot(diff, diff))), best)
-    return best
-
-
-def _centred_box_distance(p: FloatArray, half: FloatArray) -> FloatArray:
-    """Distance [m] from points p to boxes [-half, half] (broadcast arrays (3, ...))."""
-    gap = np.maximum(np.abs(p) - half, 0.0)
-    return np.sqrt(_dot(gap, gap))
-
-
-def _box_distance(p: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
-    """Distance [m] from points p to axis-aligned boxes [lo, hi] (broadcast arrays (3, ...))."""
-    gap = np.maximum(np.maximum(lo - p, p - hi), 0.0)
-    return np.sqrt(_dot(gap, gap))
+    """Distance [m] between segments a1-b1 and a2-b2 (arrays (3, ...), coordinate first; why: docs/safety.md),
+    computed by the prefilter's compiled kernel."""
+    shape = np.shape(a1)[1:]
+    rows = [np.ascontiguousarray(np.reshape(x, (3, -1)).T, dtype=np.float64) for x in (a1, b1, a2, b2)]
+    result: FloatArray = kernels.segment_distances(*rows).reshape(shape)
+    return result
 
 
 class Prefilter(HoldsWorld):
@@ -162,11 +126,13 @@ class Prefilter(HoldsWorld):
         self.box_reach = self.radius[self.box_cap] + self.half_length[self.box_cap]
         self._hold(world)
         self._caps = caps
-        # Self pairs moved by one or two arm joints only, and robot links fixed to the hand against the
-        # held object: their tables and distances are set up at calibration.
+        # Self pairs moved by one or two arm joints only, robot links fixed to the hand against the held
+        # object, and links one or two arm joints from the hand against a held object without joints: their
+        # tables and distances are set up at calibration. ``None`` as the second link: the held object.
         self.kinematics = Kinematics(world, frames)
-        self._table_pairs: list[tuple[int, int, int]] = []
+        self._table_pairs: list[tuple[int, int, int | None]] = []
         self._rigid_pairs: list[tuple[int, int]] = []
+        rigid_held = held is not None and not pybullet.getNumJoints(held, physicsClientId=world.client)
         for p, (j, _, _) in enumerate(pair_tests):
             body_a, link_a, body_b, link_b = keys[j]
             if body_a != r or link_a is None:
@@ -179,7 +145,10 @@ class Prefilter(HoldsWorld):
                 chain = self.kinematics.chain(link_a + 1, world.hand_link + 1)
                 if chain is not None and not chain[1]:
                     self._rigid_pairs.append((p, link_a))
+                elif chain is not None and len(chain[1]) <= 2 and rigid_held and link_b is None:
+                    self._table_pairs.append((p, link_a, None))
         self.tables: list[tuple[int, PairTable]] = []
+        self._steps: tuple[IntArray, IntArray, IntArray, FloatArray, FloatArray, int] | None = None
         self.pair_floor = np.full(len(pair_tests), -np.inf)  # state-independent lower bounds [m]
 
     def prepare(self, q0: Sequence[float] | FloatArray) -> bool:
@@ -198,10 +167,12 @@ class Prefilter(HoldsWorld):
         kin = self.kinematics
         self.tables = []
         self.pair_floor[:] = -np.inf
+        self._steps = None
         if not kin.calibrate(q0):
             return False
+        self._steps = _packed_steps(kin)
         for p, link_a, link_b in self._table_pairs:
-            chain = kin.chain(link_a + 1, link_b + 1)
+            chain = kin.chain(link_a + 1, (self.world.hand_link if link_b is None else link_b) + 1)
             assert chain is not None
             distal, columns, reach = chain
             cap = self._caps[self.pair_i[p]] if distal == link_a + 1 else self._caps[self.pair_j[p]]
@@ -229,103 +200,67 @@ class Prefilter(HoldsWorld):
 
         ``-inf`` where nothing is proven (the kinematics disagree with PyBullet, an unbounded shape); the
         bounds are refined only until they exceed :data:`PREFILTER_MARGIN_M`; they carry the forward
-        kinematics' error (at most 1 µm, see :mod:`tamp_cli.world.kinematics`).
+        kinematics' error (at most 1 µm, see :mod:`tamp_cli.world.kinematics`). The frames and the capsule
+        bounds are computed state by state by :mod:`.kernels`; then the pair tables, where needed.
         """
         n = len(qs)
         if not self.kinematics.ok:
             return np.full((n, self.n_queries), -np.inf)
+        qs = np.ascontiguousarray(qs, dtype=np.float64)
         lower = np.empty((n, self.n_queries))
         lower[:] = self.constant
-        rot, org = self.kinematics.frames(qs)
-        rf, tf = rot[:, self.frames], np.moveaxis(org[:, self.frames], -1, 0)
-        a = np.einsum("nkij,kj->ink", rf, self.cap_a) + tf  # capsule ends (3, n, K)
-        b = np.einsum("nkij,kj->ink", rf, self.cap_b) + tf
-        mid = (a + b) / 2
-        swept = (mid.min(axis=1), mid.max(axis=1))  # the box each capsule's midpoint sweeps in the batch
-        if len(self.pair_query):
-            lower[:, self.pair_query] = self._pair_bounds(a, b, mid, swept, qs)
-        if len(self.box_query):
-            lower[:, self.box_query] = self._box_bounds(a, b, mid, swept)
+        if self._steps is not None:
+            rot, org = kernels.frames(qs, self.kinematics.base_r, self.kinematics.base_t, *self._steps)
+        else:  # a prismatic arm joint: numpy's frames
+            rot, org = self.kinematics.frames(qs)
+        kernels.lower_bounds(
+            rot,
+            org,
+            self.frames,
+            self.cap_a,
+            self.cap_b,
+            self.radius,
+            self.half_length,
+            self.pair_query,
+            self.pair_i,
+            self.pair_j,
+            self.pair_radii,
+            self.pair_reach,
+            self.pair_floor,
+            self.box_query,
+            self.box_cap,
+            self.box_obstacle,
+            self.box_reach,
+            self.obstacle_lo,
+            self.obstacle_hi,
+            self.box_first,
+            self.box_count,
+            self.box_centre,
+            self.box_rotation,
+            self.box_half,
+            _SAMPLES,
+            PREFILTER_MARGIN_M,
+            lower,
+        )
+        for p, table in self.tables:
+            column = self.pair_query[p]
+            rows = np.flatnonzero(lower[:, column] <= PREFILTER_MARGIN_M)
+            if len(rows):
+                lower[rows, column] = np.maximum(lower[rows, column], table.bound(qs[rows]))
         return lower
 
-    def _pair_bounds(
-        self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray], qs: FloatArray
-    ) -> FloatArray:
-        """Lower bounds (n, n_pair_tests) [m] of capsule-vs-capsule distances (a, b, mid: (3, n, K)).
 
-        The capsules' bounding balls (midpoint, radius + half length): first as swept over the whole batch,
-        then state by state; the pairs that cannot be excluded so get the exact segment distance, then
-        the constant distance of rigid pairs and, for pairs moved by at most two joints, the table bound.
-        """
-        i, j = self.pair_i, self.pair_j
-        lo, hi = swept
-        gap = np.maximum(np.maximum(lo[:, j] - hi[:, i], lo[:, i] - hi[:, j]), 0.0)
-        bound = np.repeat((np.sqrt(_dot(gap, gap)) - self.pair_reach)[None], len(qs), axis=0)  # (n, P)
-        active = np.flatnonzero(bound[0] <= PREFILTER_MARGIN_M)
-        if len(active):
-            diff = mid[:, :, i[active]] - mid[:, :, j[active]]
-            bound[:, active] = np.sqrt(_dot(diff, diff)) - self.pair_reach[active]
-            si, ai = np.nonzero(bound[:, active] <= PREFILTER_MARGIN_M)
-            pi = active[ai]
-            if len(si):
-                ci, cj = i[pi], j[pi]
-                gap = segment_distance(a[:, si, ci], b[:, si, ci], a[:, si, cj], b[:, si, cj])
-                bound[si, pi] = np.maximum(bound[si, pi], gap - self.pair_radii[pi])
-        np.maximum(bound, self.pair_floor, out=bound)
-        for p, table in self.tables:
-            rows = np.flatnonzero(bound[:, p] <= PREFILTER_MARGIN_M)
-            if len(rows):
-                bound[rows, p] = np.maximum(bound[rows, p], table.bound(qs[rows]))
-        return bound
-
-    def _box_bounds(
-        self, a: FloatArray, b: FloatArray, mid: FloatArray, swept: tuple[FloatArray, FloatArray]
-    ) -> FloatArray:
-        """Lower bounds (n, n_box_tests) [m] of capsule-vs-obstacle distances (a, b, mid: (3, n, K)).
-
-        The capsule's bounding ball against the obstacle's AABB, first as swept over the batch, then
-        state by state; where that does not exclude it, the ball against each of the obstacle's oriented
-        boxes, then (for capsules that are not spheres) the sampled segment against the box. An
-        obstacle's bound is the smallest over its boxes.
-        """
-        cap, obstacle, reach = self.box_cap, self.box_obstacle, self.box_reach
-        olo, ohi = self.obstacle_lo.T, self.obstacle_hi.T  # (3, O)
-        lo, hi = swept
-        gap = np.maximum(np.maximum(olo[:, obstacle] - hi[:, cap], lo[:, cap] - ohi[:, obstacle]), 0.0)
-        bound = np.repeat((np.sqrt(_dot(gap, gap)) - reach)[None], mid.shape[1], axis=0)  # (n, T)
-        active = np.flatnonzero(bound[0] <= PREFILTER_MARGIN_M)
-        if not len(active):
-            return bound
-        oa = obstacle[active]
-        bound[:, active] = _box_distance(mid[:, :, cap[active]], olo[:, None, oa], ohi[:, None, oa]) - reach[active]
-        si, ai = np.nonzero(bound[:, active] <= PREFILTER_MARGIN_M)
-        if not len(si):
-            return bound
-        ti = active[ai]
-        # One entry per (candidate, box of its obstacle), each candidate's boxes contiguous.
-        counts = self.box_count[obstacle[ti]]
-        starts = np.cumsum(counts) - counts
-        owner = np.repeat(np.arange(len(si)), counts)
-        bi = self.box_first[obstacle[ti]][owner] + np.arange(len(owner)) - starts[owner]
-        s_e, c_e, t_e = si[owner], cap[ti][owner], ti[owner]
-        d = _centred_box_distance(self._in_box(mid[:, s_e, c_e], bi), self.box_half.T[:, bi]) - reach[t_e]
-        fine = np.flatnonzero((d <= PREFILTER_MARGIN_M) & (self.half_length[c_e] > 0))
-        if len(fine):
-            c_f = c_e[fine]
-            ends_a, ends_b = a[:, s_e[fine], c_f][..., None], b[:, s_e[fine], c_f][..., None]  # (3, m, 1)
-            points = ends_a + np.linspace(0.0, 1.0, _SAMPLES) * (ends_b - ends_a)  # (3, m, S)
-            sampled = _centred_box_distance(self._in_box(points, bi[fine]), self.box_half.T[:, bi[fine], None])
-            h = self.half_length[c_f] / (_SAMPLES - 1)  # half the spacing 2 * half_length / (S - 1)
-            d[fine] = np.maximum(d[fine], sampled.min(axis=1) - h - self.radius[c_f])
-        bound[si, ti] = np.maximum(bound[si, ti], np.minimum.reduceat(d, starts))
-        return bound
-
-    def _in_box(self, points: FloatArray, boxes: npt.NDArray[np.intp]) -> FloatArray:
-        """World points (3, m, ...) in the frames of boxes ``boxes`` (m,): R^T (p - c)."""
-        extra = (None,) * (points.ndim - 2)
-        offset = points - self.box_centre.T[(slice(None), boxes, *extra)]
-        result: FloatArray = np.einsum("mji,jm...->im...", self.box_rotation[boxes], offset)
-        return result
+def _packed_steps(kin: Kinematics) -> tuple[IntArray, IntArray, IntArray, FloatArray, FloatArray, int] | None:
+    """The calibrated chain's steps as arrays for :func:`.kernels.frames` (None if it has a prismatic arm
+    joint, which the kernel does not handle)."""
+    if any(col < -1 for _, _, col, *_ in kin.steps):
+        return None
+    i = np.array([st[0] for st in kin.steps], dtype=np.int64)
+    p = np.array([st[1] for st in kin.steps], dtype=np.int64)
+    col = np.array([st[2] for st in kin.steps], dtype=np.int64)
+    c = np.array([[st[3], st[4], st[5]] for st in kin.steps], dtype=np.float64).reshape(-1, 3, 3, 3)
+    t = np.array([st[6] for st in kin.steps], dtype=np.float64).reshape(-1, 3)
+    return i, p, col, c, t, kin.n_links + 1
 
 
 _PLANS: weakref.WeakKeyDictionary[World, tuple[tuple[object, ...], Prefilter]] = weakref.WeakKeyDictionary()

@@ -1,0 +1,72 @@
+"""The re-check prefilter's compiled bounds against brute force, on synthetic capsules and boxes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tamp_cli.world.bounds import rotation
+from tamp_cli.world.recheck import kernels
+
+
+def _box_distance(points: np.ndarray, centre: np.ndarray, rot: np.ndarray, half: np.ndarray) -> np.ndarray:
+    local = (points - centre) @ rot  # R^T (p - c), row by row
+    return np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=-1)
+
+
+def test_capsule_bounds_are_below_the_true_distances() -> None:
+    """Capsule-vs-box and capsule-vs-capsule bounds (refined all the way: margin 1 m) never exceed the
+    distance measured along 2001 points of each segment, and for boxes come within the sampling allowance
+    (half the spacing of the kernel's 8 points) of it."""
+    rng = np.random.default_rng(12)
+    n, caps, boxes = 200, 2, 3
+    rot = np.tile(np.eye(3), (n, 2, 1, 1))  # frame 1 carries both capsules, at the identity
+    org = np.zeros((n, 2, 3))
+    cap_a = rng.uniform(-0.3, 0.3, (n, caps, 3))
+    cap_b = cap_a + rng.normal(0.0, 0.15, (n, caps, 3))
+    radius = rng.uniform(0.0, 0.05, caps)
+    centre = rng.uniform(-0.3, 0.3, (boxes, 3))
+    box_rot = np.array([rotation(q / np.linalg.norm(q)) for q in rng.normal(size=(boxes, 4))])
+    half = rng.uniform(0.01, 0.1, (boxes, 3))
+    reach_lo, reach_hi = centre - 0.5, centre + 0.5  # AABBs that do not exclude anything
+    samples = np.linspace(0.0, 1.0, 2001)[:, None]
+    for s in range(n):
+        a, b = cap_a[s], cap_b[s]
+        half_length = np.linalg.norm(b - a, axis=1) / 2
+        out = np.zeros((1, boxes + 1))
+        kernels.lower_bounds(
+            rot[s : s + 1],
+            org[s : s + 1],
+            np.array([1, 1]),
+            a,
+            b,
+            radius,
+            half_length,
+            np.array([boxes]),  # the pair test's column
+            np.array([0]),
+            np.array([1]),
+            np.array([radius.sum()]),
+            np.array([radius.sum() + half_length.sum()]),
+            np.array([-np.inf]),
+            np.arange(boxes),  # capsule 0 against each box (one obstacle per box)
+            np.zeros(boxes, dtype=np.int64),
+            np.arange(boxes),
+            radius[0] + half_length[:1].repeat(boxes),
+            reach_lo,
+            reach_hi,
+            np.arange(boxes),
+            np.ones(boxes, dtype=np.int64),
+            centre,
+            box_rot,
+            half,
+            8,
+            1.0,
+            out,
+        )
+        points = a[0] + samples * (b[0] - a[0])
+        for k in range(boxes):
+            true = _box_distance(points, centre[k], box_rot[k], half[k]).min() - radius[0]
+            assert out[0, k] <= true + 1e-12, (s, k, out[0, k], true)
+            assert out[0, k] >= true - half_length[0] / 7 - half_length[0] / 1000 - 1e-9, (s, k, out[0, k], true)
+        other = a[1] + samples * (b[1] - a[1])
+        pair = np.linalg.norm(points[:, None] - other[None], axis=-1).min() - radius.sum()
+        assert out[0, boxes] <= pair + 1e-12, (s, out[0, boxes], pair)
