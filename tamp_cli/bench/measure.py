@@ -120,7 +120,7 @@ def measure_run(
 
     from planners.registry import set_ompl_seed
     from tamp_cli.world.recheck.certify import certify_path
-    from tamp_cli.world.recheck.validate import validate_path
+    from tamp_cli.world.recheck.validate import validate_path, validate_path_with_bounds
 
     nan = math.nan
     raw_length = postprocessed_length = simplified_length = nan
@@ -140,10 +140,10 @@ def measure_run(
         ):
             reason = "the path does not join the query's start and goal"
         else:
-            check = validate_path(ctx.world, raw)
+            check, samples = validate_path_with_bounds(ctx.world, raw)
             valid, reason = bool(check.ok), str(check.reason)
-            if valid:
-                certificate = certify_path(ctx.world, raw)
+            if valid:  # from the re-check's samples and their prefilter bounds, as `tamp plan` does
+                certificate = certify_path(ctx.world, raw, samples=samples)
                 valid, certified = certificate.ok, certificate.certified
                 reason = "" if valid else certificate.summary()
         validate_time = time.perf_counter() - t0
