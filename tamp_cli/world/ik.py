@@ -26,6 +26,12 @@ from tamp_cli.world.world import World
 #: Calls of PyBullet's IK per seed: the first pulls towards the seed (null space ``restPoses``), which
 #: picks the branch but biases the answer by ~2 mm; the next ones rest at their own start and converge.
 _ROUNDS_PER_SEED = 6
+#: PyBullet stops a call once the tool position is this close to the target [m]. The first call of a seed
+#: stops at 0.1 mm: its pull towards the seed keeps it from getting much closer (from a tool line's previous
+#: waypoint its error levels off at 0.05-0.1 mm), so asking it for 1 µm ran all of its ``max_iterations``
+#: for nothing (about 1.2 ms a call, half the IK time of a run); the next calls converge to
+#: ``residual_threshold`` as before. Answers move by up to 4e-5 rad (table_cleaning's 326 seeds).
+_BRANCH_RESIDUAL_M = 1e-4
 #: Plain (limit-unaware) IK calls tried when the limit-aware ones do not converge.
 _PLAIN_ROUNDS = 3
 #: Stop refining once both errors are this small [m], [rad].
@@ -203,10 +209,12 @@ def _solve_from(
         "jointRanges": [*(upper - lower).tolist(), 1e-3, 1e-3],
     }
     settings: dict[str, object] = {"maxNumIterations": max_iterations, "residualThreshold": residual_threshold}
+    branch = {**settings, "residualThreshold": max(residual_threshold, _BRANCH_RESIDUAL_M)}
     q = seed.copy()
     p_err = r_err = math.inf
-    for _ in range(_ROUNDS_PER_SEED):
-        q = _ik_call(world, pos, quat, q, {**limits, **settings, "restPoses": [*q.tolist(), fingers, fingers]})
+    for k in range(_ROUNDS_PER_SEED):
+        rest = {"restPoses": [*q.tolist(), fingers, fingers]}
+        q = _ik_call(world, pos, quat, q, {**limits, **(branch if k == 0 else settings), **rest})
         p_err, r_err = _errors(world, q, pos, quat)
         if p_err <= _POLISHED_M and r_err <= _POLISHED_RAD:
             break

@@ -113,3 +113,31 @@ def test_rotation_angle_rounds_as_the_numpy_formula() -> None:
     assert [rotation_angle(a, b) for a, b in zip(q1, q2, strict=True)] == [
         reference(a, b) for a, b in zip(q1, q2, strict=True)
     ]
+
+
+def test_a_tool_line_step_stops_its_branch_call_early_and_still_converges(
+    world: World, checker: CollisionChecker, home: np.ndarray, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A 1 cm step from a solved waypoint: the seed's first PyBullet call (the pull towards the seed) stops
+    at 0.1 mm instead of running all its iterations for a residual it cannot reach, and the answer is
+    still polished to 1 µm by the calls after it."""
+    import pybullet
+
+    from tamp_cli.world import ik
+
+    thresholds: list[float] = []
+    real = pybullet.calculateInverseKinematics
+
+    def recorded(*args: object, **kwargs: object) -> object:
+        thresholds.append(float(kwargs["residualThreshold"]))  # type: ignore[arg-type]
+        return real(*args, **kwargs)
+
+    start_pos, quat = forward_kinematics(world, home)
+    target = start_pos + np.array([0.0, 0.01, -0.005])
+    monkeypatch.setattr(ik.pybullet, "calculateInverseKinematics", recorded)
+    result = solve_ik(world, checker, target, quat, seeds=1, rng=np.random.default_rng(0), q_hint=home)
+    assert result.status is IKStatus.OK and result.q is not None
+    assert thresholds[0] == ik._BRANCH_RESIDUAL_M and set(thresholds[1:]) == {1e-6}
+    pos, _ = forward_kinematics(world, result.q)
+    assert np.linalg.norm(pos - target) <= ik._POLISHED_M
+    assert np.max(np.abs(result.q - home)) < 0.05
