@@ -37,7 +37,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet
 
-from tamp_cli.world import pb, proofkernels, statekernels
+from tamp_cli.world import edgepretest, pb, proofkernels, statekernels
 from tamp_cli.world.boundmodel import COVER_CELL_M, BoundModel, model_for
 from tamp_cli.world.clearance import DEFAULT_CLEARANCE_M, SEARCH_SLACK_M
 from tamp_cli.world.collision import (
@@ -63,6 +63,14 @@ _ENDS_KEPT = 20_000
 _DIST = pb.CONTACT_DISTANCE
 # The compiled kernels, typed loosely (numba's dispatchers declare no argument list).
 _edge_scan: Any = statekernels.edge_scan
+_edge_pretest: Any = edgepretest.edge_pretest
+PRETEST_POSITIONS = edgepretest.PRETEST_POSITIONS
+#: The pre-test runs while at least this share of recent edges failed at a pre-tested state: it saves about
+#: 25-30 µs on such an edge and costs about 40-50 µs on any other (the states it clears are evaluated again
+#: by the edge scan), measured on the edges of Bi-RRT* and RRT* (``benchmarks/star_edges.py``).
+PRETEST_WORTH = 0.6
+#: Weight of the latest edge in that share (a moving average over about 16 edges).
+_EARLY_WEIGHT = 1.0 / 16.0
 _state_radius: Any = statekernels.state_radius
 _proven_state: Any = proofkernels.proven_state
 _classify: Any = proofkernels.classify
@@ -131,6 +139,8 @@ class BoundChecker(CollisionChecker):
         self._free_ends: set[bytes] = set()
         self._ends_rule: tuple[object, object] = (None, None)
         self._inner: tuple[BoundModel, tuple[npt.NDArray[np.generic], ...]] | None = None
+        # The recent share of edges that failed at a pre-tested state (see :data:`PRETEST_WORTH`).
+        self._early = 1.0
         warm_kernels(self)  # compiled now, not inside the first (timed) planner query
 
     def reset_counters(self) -> None:
@@ -206,7 +216,7 @@ class BoundChecker(CollisionChecker):
                 self.n_state_checks += 1
                 return False
             delta = q_b - q_a
-            n = max(1, math.ceil(float(np.linalg.norm(delta)) / self.resolution))
+            n = max(1, math.ceil(math.sqrt(float(delta @ delta)) / self.resolution))  # np.linalg.norm's value
             w = self.world
             if self._base_key != (w.env_version, w.acm.version):
                 self._refresh_base()
@@ -219,6 +229,14 @@ class BoundChecker(CollisionChecker):
             order, wants = _order_arrays(n)
             covered, pos, margin = self._covered, 0, self.clear_margin()
             known = self._known_free_end(b, model)
+            early = self._early >= PRETEST_WORTH
+            failed = self._pretest(a, b, q_a, delta, n, order, 1 if known else 0, model, margin) if early else -1
+            if failed >= 0:
+                self._early += (1.0 - self._early) * _EARLY_WEIGHT
+                self.n_state_checks += failed + 1
+                if failed > 0:  # the end state comes first in the order: it was found free
+                    self._free_ends.add(b.tobytes())
+                return False
             while True:
                 pos, evaluations, first = _edge_scan(
                     a, b, n, order, wants, pos, known, margin, *model.args, *model.scratch, covered,
@@ -230,12 +248,14 @@ class BoundChecker(CollisionChecker):
                 k = int(order[pos])
                 state = q_b if k == n else q_a + (k / n) * delta
                 if not self._exact(state, end if k == n else state.tolist(), model, first):
+                    self._early += (float(pos < PRETEST_POSITIONS) - self._early) * _EARLY_WEIGHT
                     self.n_state_checks += pos + 1
                     if pos > 0:  # the end state comes first in the order: it was found free
                         self._free_ends.add(b.tobytes())
                     return False
                 covered[k] = True
                 pos += 1
+            self._early -= self._early * _EARLY_WEIGHT
             self.n_state_checks += n
             self._free_ends.add(b.tobytes())
             return True
@@ -243,6 +263,39 @@ class BoundChecker(CollisionChecker):
             self.time_in_checks_s += time.perf_counter() - t0
 
     # ------------------------------------------------------------------------------- internals
+    def _pretest(
+        self, a: FloatArray, b: FloatArray, q_a: np.ndarray, delta: np.ndarray, n: int, order: npt.NDArray[np.int64],
+        start: int, model: BoundModel, margin: float,
+    ) -> int:  # fmt: skip
+        """The position (in ``order``) of the first state of the edge ``a`` -> ``b`` found colliding among the
+        first :data:`~.edgepretest.PRETEST_POSITIONS` (from ``start``), or -1: each state is cleared by its
+        own bounds or else decided exactly, in order (:mod:`.edgepretest`)."""
+        pos, stop = start, PRETEST_POSITIONS
+        pairs = self.exact == "pairs"
+        depth = self.tolerance_m + PROOF_SLACK_M if self.prove and pairs else math.inf
+        inner = self._inner_arrays(model)
+        while pos < stop:
+            found, evaluations, first, proven = _edge_pretest(
+                a, b, n, order, pos, stop, margin, depth, *model.args, *model.scratch, *inner
+            )
+            self.n_bound_evaluations += int(evaluations)
+            if found < 0:
+                return -1
+            pos = int(found)
+            if proven:
+                self.n_proven_collisions += 1
+                return pos
+            k = int(order[pos])
+            state = b if k == n else q_a + (k / n) * delta
+            values = state.tolist()
+            if pairs:
+                if not self._query_pairs(state, values, model, int(first), margin):
+                    return pos
+            elif not self._exact(state, values, model):
+                return pos
+            pos += 1
+        return -1
+
     def _known_free_end(self, q_b: np.ndarray, model: BoundModel) -> bool:
         """Whether an earlier edge check found the state ``q_b`` free under the rules in force now (the same
         model, so the same world and allowed contacts, and the same motion rule). A planner asks about many

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from tamp_cli.world import proofkernels, statekernels
+from tamp_cli.world import edgepretest, proofkernels, statekernels
 from tamp_cli.world.inscribed import PROOF_SLACK_M
 
 if TYPE_CHECKING:
@@ -33,6 +33,7 @@ ENTRY_KERNELS: dict[str, Any] = {
     "edge_scan": statekernels.edge_scan,
     "proven_state": proofkernels.proven_state,
     "classify": proofkernels.classify,
+    "edge_pretest": edgepretest.edge_pretest,
 }
 
 _warmed = False
@@ -76,6 +77,10 @@ def warm_kernels(checker: BoundChecker) -> float:
         k["edge_scan"](
             q, q.copy(), 1, order, wants, 0, True, margin, *model.args, *model.scratch, checker._covered,
             *model.motion, *model.edge,
+        )  # fmt: skip
+        k["edge_pretest"](
+            q, q.copy(), 1, order, 0, edgepretest.PRETEST_POSITIONS, margin, depth, *model.args, *model.scratch,
+            *inner,
         )  # fmt: skip
         none = np.empty(0, dtype=np.int64)
         k["classify"](

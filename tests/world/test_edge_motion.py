@@ -150,6 +150,7 @@ def test_what_an_edge_scan_proves_per_test_holds_at_its_ends(world: World, check
         end = np.clip(q + rng.choice([1.0, 2.6]) * d / np.linalg.norm(d), world.lower, world.upper)
         reference.reset_counters()
         bound.reset_counters()
+        span[:, 0], span[:, 1] = 1, 0  # empty: an edge the pre-test decides leaves no span (edgepretest)
         verdict = reference.check_motion(q, end)
         assert bound.check_motion(q, end) == verdict, (q, end)
         assert bound.n_state_checks == reference.n_state_checks, (q, end)
