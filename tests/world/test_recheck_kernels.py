@@ -58,6 +58,10 @@ def test_capsule_bounds_are_below_the_true_distances() -> None:
             centre,
             box_rot,
             half,
+            -1,  # nothing held
+            np.zeros((0, 3)),
+            np.zeros((0, 3, 3)),
+            np.zeros((0, 3)),
             8,
             1.0,
             out,
@@ -70,3 +74,30 @@ def test_capsule_bounds_are_below_the_true_distances() -> None:
         other = a[1] + samples * (b[1] - a[1])
         pair = np.linalg.norm(points[:, None] - other[None], axis=-1).min() - radius.sum()
         assert out[0, boxes] <= pair + 1e-12, (s, out[0, boxes], pair)
+
+
+def _grid(centre: np.ndarray, rot: np.ndarray, half: np.ndarray, k: int = 7) -> np.ndarray:
+    """k**3 points filling a box (its corners included), in the world."""
+    t = np.linspace(-1.0, 1.0, k)
+    local = np.stack(np.meshgrid(t, t, t), axis=-1).reshape(-1, 3) * half
+    return local @ rot.T + centre
+
+
+def test_box_box_bound_is_below_the_distance() -> None:
+    """The separating-axis bound of two oriented boxes never exceeds the distance between points filling
+    them, and is close to it for boxes far apart along a face normal."""
+    rng = np.random.default_rng(13)
+    close = 0
+    for _ in range(300):
+        ca, cb = rng.uniform(-0.3, 0.3, (2, 3))
+        ra, rb = (rotation(q / np.linalg.norm(q)) for q in rng.normal(size=(2, 4)))
+        ha, hb = rng.uniform(0.01, 0.15, (2, 3))
+        bound = kernels.box_box(ca, ra, ha, cb, rb, hb)
+        pa, pb = _grid(ca, ra, ha), _grid(cb, rb, hb)
+        sampled = np.sqrt(((pa[:, None] - pb[None]) ** 2).sum(-1)).min()
+        assert bound <= sampled + 1e-12, (bound, sampled)
+        close += sampled > 0 and bound > 0.5 * sampled
+    assert close > 50  # not a trivial bound
+    # Axis-aligned, 0.2 m apart along x: exactly 0.2.
+    eye, h = np.eye(3), np.full(3, 0.05)
+    assert abs(kernels.box_box(np.zeros(3), eye, h, np.array([0.3, 0.0, 0.0]), eye, h) - 0.2) < 1e-12

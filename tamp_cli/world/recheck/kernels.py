@@ -126,6 +126,54 @@ def _box_point(x, y, z, centre, rot, half):
 
 
 @njit(cache=True)
+def _capsule_box(a, b, m, reach, radius, half_length, centre, rot, half, samples, margin):
+    """Lower bound [m] of a capsule's distance to an oriented box: its bounding ball, then, if that does not
+    reach ``margin`` and the capsule is not a sphere, the sampled segment less half the samples' spacing."""
+    e = _box_point(m[0], m[1], m[2], centre, rot, half) - reach
+    if e <= margin and half_length > 0.0:
+        low = np.inf
+        for k in range(samples):
+            w = k / (samples - 1)
+            x = a[0] + w * (b[0] - a[0])
+            y = a[1] + w * (b[1] - a[1])
+            z = a[2] + w * (b[2] - a[2])
+            low = min(low, _box_point(x, y, z, centre, rot, half))
+        e = max(e, low - half_length / (samples - 1) - radius)
+    return e
+
+
+@njit(cache=True)
+def box_box(ca, ra, ha, cb, rb, hb):
+    """Lower bound [m] of the distance between two oriented boxes (centres (3,), axes as the columns of
+    ``ra``/``rb``, half extents (3,)): the largest gap between their projections on the 15 separating axis
+    candidates (each face normal, and each cross product of two edge directions, normalised). Projection onto
+    a unit axis does not increase distances, so each gap is a lower bound; overlapping boxes give a negative
+    value, which is below their signed distance too."""
+    dx, dy, dz = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
+    best = -np.inf
+    for k in range(15):
+        if k < 3:
+            ux, uy, uz = ra[0, k], ra[1, k], ra[2, k]
+        elif k < 6:
+            ux, uy, uz = rb[0, k - 3], rb[1, k - 3], rb[2, k - 3]
+        else:
+            i, j = (k - 6) // 3, (k - 6) % 3
+            ux = ra[1, i] * rb[2, j] - ra[2, i] * rb[1, j]
+            uy = ra[2, i] * rb[0, j] - ra[0, i] * rb[2, j]
+            uz = ra[0, i] * rb[1, j] - ra[1, i] * rb[0, j]
+            norm = math.sqrt(ux * ux + uy * uy + uz * uz)
+            if norm < 1e-6:
+                continue
+            ux, uy, uz = ux / norm, uy / norm, uz / norm
+        extent = 0.0
+        for v in range(3):
+            extent += ha[v] * abs(ux * ra[0, v] + uy * ra[1, v] + uz * ra[2, v])
+            extent += hb[v] * abs(ux * rb[0, v] + uy * rb[1, v] + uz * rb[2, v])
+        best = max(best, abs(ux * dx + uy * dy + uz * dz) - extent)
+    return best
+
+
+@njit(cache=True)
 def lower_bounds(
     rot,
     org,
@@ -151,6 +199,10 @@ def lower_bounds(
     box_centre,
     box_rotation,
     box_half,
+    held_cap,
+    held_centre,
+    held_rotation,
+    held_half,
     samples,
     margin,
     out,
@@ -158,13 +210,29 @@ def lower_bounds(
     """Fill ``out`` (n, n_queries), pre-set to the constant bounds, with the capsule bounds [m] of the pair
     tests (columns ``pair_query``) and obstacle tests (columns ``box_query``) at the n posed states
     ``rot``, ``org`` (:func:`frames`). Capsule k: ends ``cap_a[k]``, ``cap_b[k]`` in frame ``cap_frame[k]``,
-    ``radius[k]`` (inf: unbounded, never excluded)."""
+    ``radius[k]`` (inf: unbounded, never excluded). Capsule ``held_cap`` (-1: none) is the held object's;
+    where it does not reach the margin, its boxes (``held_*``, in the capsule's frame) refine the bound:
+    against an obstacle, :func:`box_box` for every pair of boxes; against a robot capsule, the capsule
+    against each box. The smallest over the boxes is a lower bound, as for the obstacles' boxes."""
     n = rot.shape[0]
     n_caps = cap_frame.shape[0]
     a = np.empty((n_caps, 3))
     b = np.empty((n_caps, 3))
     m = np.empty((n_caps, 3))
+    n_held = held_centre.shape[0] if held_cap >= 0 else 0
+    hc = np.empty((n_held, 3))
+    hr = np.empty((n_held, 3, 3))
     for s in range(n):
+        if n_held:
+            f = cap_frame[held_cap]
+            for h in range(n_held):
+                for u in range(3):
+                    r0, r1, r2 = rot[s, f, u, 0], rot[s, f, u, 1], rot[s, f, u, 2]
+                    hc[h, u] = r0 * held_centre[h, 0] + r1 * held_centre[h, 1] + r2 * held_centre[h, 2] + org[s, f, u]
+                    for v in range(3):
+                        hr[h, u, v] = (
+                            r0 * held_rotation[h, 0, v] + r1 * held_rotation[h, 1, v] + r2 * held_rotation[h, 2, v]
+                        )
         for k in range(n_caps):
             f = cap_frame[k]
             for u in range(3):
@@ -178,6 +246,25 @@ def lower_bounds(
             d = math.sqrt(dx * dx + dy * dy + dz * dz) - pair_reach[p]
             if d <= margin:
                 d = max(d, segment_pair(a[i], b[i], a[j], b[j]) - pair_radii[p])
+            if d <= margin and n_held and (i == held_cap or j == held_cap):
+                c = j if i == held_cap else i
+                best = np.inf
+                for h in range(n_held):
+                    e = _capsule_box(
+                        a[c],
+                        b[c],
+                        m[c],
+                        radius[c] + half_length[c],
+                        radius[c],
+                        half_length[c],
+                        hc[h],
+                        hr[h],
+                        held_half[h],
+                        samples,
+                        margin,
+                    )
+                    best = min(best, e)
+                d = max(d, best)
             out[s, pair_query[p]] = max(d, pair_floor[p])
         for t in range(box_query.shape[0]):
             c, o = box_cap[t], box_obstacle[t]
@@ -203,5 +290,12 @@ def lower_bounds(
                             low = min(low, _box_point(x, y, z, box_centre[q], box_rotation[q], box_half[q]))
                         e = max(e, low - half_length[c] / (samples - 1) - radius[c])
                     best = min(best, e)
+                d = max(d, best)
+            if d <= margin and n_held and c == held_cap and box_count[o] > 0:
+                best = np.inf
+                for h in range(n_held):
+                    for q in range(box_first[o], box_first[o] + box_count[o]):
+                        e = box_box(hc[h], hr[h], held_half[h], box_centre[q], box_rotation[q], box_half[q])
+                        best = min(best, e)
                 d = max(d, best)
             out[s, box_query[t]] = d

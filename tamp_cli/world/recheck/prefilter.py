@@ -22,6 +22,7 @@ from tamp_cli.world.bounds import (
     body_boxes,
     held_capsule,
     link_capsules,
+    rotation,
 )
 from tamp_cli.world.kinematics import Kinematics
 from tamp_cli.world.pairtable import PairTable
@@ -126,6 +127,12 @@ class Prefilter(HoldsWorld):
         self.box_reach = self.radius[self.box_cap] + self.half_length[self.box_cap]
         self._hold(world)
         self._caps = caps
+        # The held object's boxes in the hand frame, which refine its capsule's bounds (a rigid body only).
+        self.held_cap = cap_of.get((held, -2), -1) if held is not None else -1
+        self.held_boxes = empty
+        rigid = held is not None and not pybullet.getNumJoints(held, physicsClientId=world.client)
+        if self.held_cap >= 0 and caps[self.held_cap] is not None and rigid:
+            self.held_boxes = _held_boxes(world)
         # Self pairs moved by one or two arm joints only, robot links fixed to the hand against the held
         # object, and links one or two arm joints from the hand against a held object without joints: their
         # tables and distances are set up at calibration. ``None`` as the second link: the held object.
@@ -238,6 +245,10 @@ class Prefilter(HoldsWorld):
             self.box_centre,
             self.box_rotation,
             self.box_half,
+            self.held_cap,
+            self.held_boxes.centre,
+            self.held_boxes.rotation,
+            self.held_boxes.half,
             _SAMPLES,
             PREFILTER_MARGIN_M,
             lower,
@@ -248,6 +259,26 @@ class Prefilter(HoldsWorld):
             if len(rows):
                 lower[rows, column] = np.maximum(lower[rows, column], table.bound(qs[rows]))
         return lower
+
+
+def _held_boxes(world: World) -> Boxes:
+    """Boxes containing the held object, in the hand frame implied by its attachment (as
+    :func:`~tamp_cli.world.bounds.held_capsule` computes its capsule): contiguous arrays for the kernel."""
+    att = world.attached
+    assert att is not None
+    c = world.client
+    boxes = body_boxes(world, att.body)
+    base_pos, base_quat = pybullet.getBasePositionAndOrientation(att.body, physicsClientId=c)
+    hand = pybullet.multiplyTransforms(
+        base_pos, base_quat, *pybullet.invertTransform(att.position_in_hand_m, att.quat_in_hand_xyzw)
+    )
+    to_pos, to_quat = pybullet.invertTransform(*hand)
+    r, t = rotation(to_quat), np.asarray(to_pos, dtype=float)
+    return Boxes(
+        np.ascontiguousarray(boxes.centre @ r.T + t).reshape(-1, 3),
+        np.ascontiguousarray(np.einsum("ij,kjl->kil", r, boxes.rotation)).reshape(-1, 3, 3),
+        np.ascontiguousarray(boxes.half, dtype=float).reshape(-1, 3),
+    )
 
 
 def _packed_steps(kin: Kinematics) -> tuple[IntArray, IntArray, IntArray, FloatArray, FloatArray, int] | None:
