@@ -151,16 +151,21 @@ class MotionBound(HoldsWorld):
         return result
 
 
-_BOUNDS: weakref.WeakKeyDictionary[World, tuple[tuple[object, ...], MotionBound]] = weakref.WeakKeyDictionary()
+_BOUNDS: weakref.WeakKeyDictionary[World, dict[tuple[object, ...], MotionBound]] = weakref.WeakKeyDictionary()
+#: Bounds kept per world (a run alternates between holding nothing and holding the object it carries).
+_KEPT = 4
 
 
 def motion_bound_for(world: World) -> MotionBound:
     """A :class:`MotionBound` for the world's robot, finger opening and held object, reused while they are
-    unchanged (it is computed at the world's current configuration, which it does not change)."""
+    unchanged (it is computed at the world's current configuration, which it does not change); the last
+    few per world are kept."""
     key = (model_key(world), world.finger_opening_m, world.attached)
-    cached = _BOUNDS.get(world)
-    if cached is not None and cached[0] == key:
-        return cached[1]
-    bound = MotionBound(world)
-    _BOUNDS[world] = (key, bound)
+    kept = _BOUNDS.setdefault(world, {})
+    bound = kept.pop(key, None)
+    if bound is None:
+        bound = MotionBound(world)
+    kept[key] = bound  # the newest last
+    while len(kept) > _KEPT:
+        del kept[next(iter(kept))]
     return bound

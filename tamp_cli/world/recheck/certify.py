@@ -16,6 +16,7 @@ where those are not enough, from ``getClosestPoints`` with a search distance of 
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,11 +25,12 @@ import numpy.typing as npt
 from tamp_cli.world import pb
 from tamp_cli.world.collision import DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M
 from tamp_cli.world.motion_bound import HELD, MotionBound, motion_bound_for
-from tamp_cli.world.recheck.prefilter import Prefilter, plan_for
+from tamp_cli.world.recheck.prefilter import Prefilter, QueryKey, plan_for
 from tamp_cli.world.recheck.validate import (
     VALIDATE_RESOLUTION_RAD,
     PathCheck,
     SampleBounds,
+    _by_row,
     _collision_failure,
     _Query,
     _relevant_queries,
@@ -111,7 +113,11 @@ class _Queries:
         subs = _split(world, _relevant_queries(world, tolerance_m, base_tolerance_m))
         self.queries: list[_Query] = [q for _, q in subs]
         bound = motion_bound_for(world)
-        self.weights = np.array([_weights(world, bound, q) for q in self.queries]).reshape(-1, 7)
+        known = _WEIGHTS.setdefault(bound, {})  # a query's weights depend on its pair and the bound alone
+        for q in self.queries:
+            if q.key not in known:
+                known[q.key] = _weights(world, bound, q)
+        self.weights = np.array([known[q.key] for q in self.queries]).reshape(-1, 7)
         # Queries between two bodies that never move (the base against obstacles) are decided by the
         # re-check's samples alone: their distance is the same everywhere.
         self.moving = np.flatnonzero(self.weights.sum(axis=1) > 0)
@@ -138,11 +144,22 @@ class _Queries:
         lower = bounds[:, wanted] - DISTANCE_NOISE_M
         out = np.minimum(lower, search)
         client = self.world.client
-        for k in np.flatnonzero((lower < search).any(axis=1)).tolist():
+        queries = [self.queries[j] for j in wanted.tolist()]
+        searches = search.tolist()
+        rows: list[int] = []
+        columns: list[int] = []
+        measured: list[float] = []
+        for k, needed in _by_row(lower < search):
             self.world.set_joints(states[k])
-            for i in np.flatnonzero(lower[k] < search).tolist():
-                out[k, i] = self.queries[wanted[i]].min_distance(client, float(search[i]))
+            for i in needed:
+                rows.append(k)
+                columns.append(i)
+                measured.append(queries[i].min_distance(client, searches[i]))
+        out[rows, columns] = measured
         return out
+
+
+_WEIGHTS: weakref.WeakKeyDictionary[MotionBound, dict[QueryKey, FloatArray]] = weakref.WeakKeyDictionary()
 
 
 def _weights(world: World, bound: MotionBound, query: _Query) -> FloatArray:

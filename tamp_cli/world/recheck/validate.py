@@ -28,6 +28,7 @@ state count are those of ``prefilter=False`` (about 6-15x slower; ``tests/world/
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -432,11 +433,11 @@ def _validate_prefiltered(
             bounds = plan.lower_bounds(qs[:n_ok])
             kept.append((edges[:n_ok], bounds))
             needed = ~(bounds > PREFILTER_MARGIN_M)  # Prefilter.needed
-            for k in np.flatnonzero(needed.any(axis=1)):
+            for k, columns in _by_row(needed):
                 world.set_joints(qs[k])
-                hit = _first_of(client, subs, parents, static, np.flatnonzero(needed[k]))
+                hit = _first_of(client, subs, parents, static, columns)
                 if hit is not None:
-                    return _collision_failure(qs[k], int(edges[k]), n_states + int(k) + 1, hit), None
+                    return _collision_failure(qs[k], int(edges[k]), n_states + k + 1, hit), None
             last_q = qs[n_ok - 1]
         n_states += n_ok
         if n_ok < len(qs):
@@ -460,14 +461,30 @@ def _sample_bounds(
     return SampleBounds(plan, resolution, bounds[:1], per_edge)
 
 
+def _by_row(mask: np.ndarray) -> Iterator[tuple[int, list[int]]]:
+    """The rows of a boolean (n, m) array with any True, in order, each with its True columns (ascending):
+    one numpy pass instead of one per row."""
+    rows, columns = np.nonzero(mask)
+    if not len(rows):
+        return
+    starts = [0, *(np.flatnonzero(np.diff(rows)) + 1).tolist(), len(rows)]
+    row_list, column_list = rows.tolist(), columns.tolist()
+    for a, b in itertools.pairwise(starts):
+        yield row_list[a], column_list[a:b]
+
+
 def _first_of(
-    client: int, subs: list[tuple[int, _Query]], parents: list[int], static: dict[int, Hit | None], indices: np.ndarray
+    client: int,
+    subs: list[tuple[int, _Query]],
+    parents: list[int],
+    static: dict[int, Hit | None],
+    indices: np.ndarray | list[int],
 ) -> Hit | None:
     """The reference verdict from the needed sub-queries ``indices`` (ascending): the deepest hit of the
     first query with a hit (skipped sub-queries cannot hit)."""
     worst: Hit | None = None
     current = -1
-    for j in indices.tolist():
+    for j in indices.tolist() if isinstance(indices, np.ndarray) else indices:
         if parents[j] != current:
             if worst is not None:
                 return worst
