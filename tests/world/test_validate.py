@@ -333,6 +333,36 @@ def test_held_object_tables_bound_the_distance(world: World, checker: CollisionC
     assert not needed[:, link6].any()
 
 
+def test_certificate_with_the_prefilter_is_the_one_measuring_everything(
+    world: World, checker: CollisionChecker, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Tray held, paths pulled towards a colliding chord up to the accept/reject border (grazes): the
+    certificate from the prefilter's bounds (held tables and boxes included) is the one computed with no
+    bound at all (every query measured with getClosestPoints at every sample)."""
+    from tamp_cli.world.recheck.certify import certify_path
+
+    world.attach("tray1", at_q=tray_grasp(world, checker))
+    rng = np.random.default_rng(21)
+    paths = []
+    for walk in _random_paths(world, rng, 16, world.joints()):
+        chord = walk[0] + np.linspace(0.0, 1.0, len(walk))[:, None] * (walk[-1] - walk[0])
+        lo, hi = 0.0, 1.0
+        for _ in range(6):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if validate_path(world, walk + mid * (chord - walk)).ok else (lo, mid)
+        paths += [walk, walk + lo * (chord - walk)]
+    passed = [p for p in paths if validate_path(world, p).ok]
+    assert len(passed) >= 8
+    fast = [certify_path(world, p) for p in passed]
+    monkeypatch.setattr(Prefilter, "lower_bounds", lambda self, qs: np.full((len(qs), self.n_queries), -np.inf))
+    for path, cert in zip(passed, fast, strict=True):
+        slow = certify_path(world, path)
+        assert (cert.ok, cert.summary(), cert.edges) == (slow.ok, slow.summary(), slow.edges)
+        assert (cert.failure is None) == (slow.failure is None)
+        if cert.failure is not None and slow.failure is not None:
+            assert cert.failure.reason == slow.failure.reason
+
+
 def test_prefilter_notices_moved_obstacles(pillar_world: World) -> None:
     path = _swing(-1.0, -0.4)
     assert validate_path(pillar_world, path).ok
