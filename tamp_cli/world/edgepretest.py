@@ -27,9 +27,9 @@ from numba import njit
 from tamp_cli.world.proofkernels import proven_state
 from tamp_cli.world.statekernels import state_radius
 
-#: Positions of the order pre-tested: the far end, the midpoint and the two quarter points. On the edges
-#: Bi-RRT* checks at 4 rad (``benchmarks/star_edges.py``), more than 99 % of the colliding edges fail at
-#: one of these.
+#: Positions of the order pre-tested: the far end, the midpoint and the two quarter points. Of the 12,571
+#: colliding edges Bi-RRT* checks on 2 pairs at 4 rad (``benchmarks/star_edges.py``), 97 % fail at one of
+#: these.
 PRETEST_POSITIONS = 4
 
 
