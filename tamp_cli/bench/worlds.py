@@ -48,6 +48,9 @@ def cached_world(
     if hit is not None:
         _CACHE.move_to_end(key)
         return hit
+    from tamp_cli.world.recheck import kernels
+
+    kernels.warm()  # the re-check's compiled bounds, loaded before the first run's validation is timed
     world = World(spec)
     if held is not None:
         world.attach(held.name, at_q=np.asarray(held.grasp_q, dtype=np.float64))

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from tamp_cli.world.bounds import rotation
+from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.recheck import kernels
+from tamp_cli.world.world import World
 
 
 def _box_distance(points: np.ndarray, centre: np.ndarray, rot: np.ndarray, half: np.ndarray) -> np.ndarray:
@@ -101,3 +103,20 @@ def test_box_box_bound_is_below_the_distance() -> None:
     # Axis-aligned, 0.2 m apart along x: exactly 0.2.
     eye, h = np.eye(3), np.full(3, 0.05)
     assert abs(kernels.box_box(np.zeros(3), eye, h, np.array([0.3, 0.0, 0.0]), eye, h) - 0.2) < 1e-12
+
+
+def test_warm_loads_the_signatures_of_the_real_calls(world: World, checker: CollisionChecker) -> None:
+    """After :func:`kernels.warm`, re-checking and certifying a path with a tray held compiles nothing new."""
+    from tamp_cli.world.recheck.certify import certify_path
+    from tamp_cli.world.recheck.validate import validate_path_with_bounds
+
+    from .conftest import tray_grasp
+
+    kernels.warm()
+    before = (len(kernels.frames.signatures), len(kernels.lower_bounds.signatures))
+    q = tray_grasp(world, checker)
+    world.attach("tray1", at_q=q)
+    path = np.stack([q, q + 0.05])
+    _, samples = validate_path_with_bounds(world, path)
+    certify_path(world, path, samples=samples)
+    assert (len(kernels.frames.signatures), len(kernels.lower_bounds.signatures)) == before

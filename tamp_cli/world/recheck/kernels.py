@@ -299,3 +299,20 @@ def lower_bounds(
                         best = min(best, e)
                 d = max(d, best)
             out[s, box_query[t]] = d
+
+
+def warm() -> None:
+    """Load (or, on a fresh install, compile) :func:`frames` and :func:`lower_bounds` for the argument types
+    of the prefilter's calls (C-contiguous float64 and int64 arrays, Python ints and floats), so that the
+    first re-check of a run does not pay for it (about 60 ms from numba's cache, seconds cold)."""
+    n = np.zeros(1, dtype=np.int64)
+    rot, org = frames(
+        np.zeros((1, 7)), np.eye(3), np.zeros(3), n, n, n - 1, np.zeros((1, 3, 3, 3)), np.zeros((1, 3)), 2
+    )
+    f = np.zeros((0, 3))
+    lower_bounds(
+        rot, org, n, f[:1] + 0.0, np.zeros((1, 3)), np.ones(1), np.zeros(1),
+        n[:0], n[:0], n[:0], np.zeros(0), np.zeros(0), np.zeros(0),
+        n[:0], n[:0], n[:0], np.zeros(0), f, f.copy(), n[:0], n[:0], f.copy(), np.zeros((0, 3, 3)), f.copy(),
+        -1, f.copy(), np.zeros((0, 3, 3)), f.copy(), 8, 0.005, np.zeros((1, 1)),
+    )  # fmt: skip

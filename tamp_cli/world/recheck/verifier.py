@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from tamp_cli.world.acm import Allowance, Scope
+from tamp_cli.world.recheck import kernels
 from tamp_cli.world.recheck.certify import PathCertificate, certify_path
 from tamp_cli.world.recheck.validate import VALIDATE_RESOLUTION_RAD, PathCheck, validate_path_with_bounds
 from tamp_cli.world.weak import HoldsWorld
@@ -71,6 +72,7 @@ class PathVerifier(HoldsWorld):
         self._hold(world)
         self.resolution = resolution
         self._passed: dict[str, Verdict] = {}
+        kernels.warm()  # the prefilter's compiled bounds, loaded before the first path is timed
 
     def check(self, path: FloatArray) -> Verdict:
         """Re-check and certify ``path`` (N, 7) [rad]; the world's arm is left where it was."""
