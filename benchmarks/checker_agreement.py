@@ -44,10 +44,10 @@ from tamp_cli.shipped import mbm_sample
 from tamp_cli.world import pb
 from tamp_cli.world.acm import gripper_touch
 from tamp_cli.world.boundcheck import BoundChecker
-from tamp_cli.world.boundmodel import model_for
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKStatus, solve_ik
 from tamp_cli.world.inscribed import PROOF_SLACK_M, inner_arrays
+from tamp_cli.world.modelcache import model_for
 from tamp_cli.world.proofkernels import inner_depths
 from tamp_cli.world.world import World
 

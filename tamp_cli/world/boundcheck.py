@@ -38,7 +38,7 @@ import numpy.typing as npt
 import pybullet
 
 from tamp_cli.world import edgepretest, pb, proofkernels, statekernels
-from tamp_cli.world.boundmodel import COVER_CELL_M, BoundModel, model_for
+from tamp_cli.world.boundmodel import COVER_CELL_M, BoundModel
 from tamp_cli.world.clearance import DEFAULT_CLEARANCE_M, SEARCH_SLACK_M
 from tamp_cli.world.collision import (
     CLOSEST_QUERY_M,
@@ -49,6 +49,7 @@ from tamp_cli.world.collision import (
     edge_order,
 )
 from tamp_cli.world.inscribed import PROOF_SLACK_M, inner_arrays
+from tamp_cli.world.modelcache import model_for
 from tamp_cli.world.warmup import state_array, warm_kernels
 from tamp_cli.world.world import World
 

@@ -118,8 +118,8 @@ def test_a_start_inside_the_clearance_but_free_still_plans(name: str) -> None:
 def test_both_checkers_measure_the_pairs_the_bound_model_tests() -> None:
     """The clearance rule's verdicts agree only if both checkers measure the same pairs."""
     from tamp_cli.scenario import load_scenario
-    from tamp_cli.world.boundmodel import model_for
     from tamp_cli.world.clearance import tested_pairs
+    from tamp_cli.world.modelcache import model_for
     from tests.conftest import PAPER_SCENARIO
 
     with World.from_scenario(load_scenario(PAPER_SCENARIO)) as world:

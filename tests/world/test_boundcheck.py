@@ -13,9 +13,9 @@ from tamp_cli.geometry import Primitive, WorldSpec
 from tamp_cli.world import pb
 from tamp_cli.world.acm import gripper_touch, held_touch
 from tamp_cli.world.boundcheck import BoundChecker
-from tamp_cli.world.boundmodel import model_for
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.covers import held_balls, link_balls
+from tamp_cli.world.modelcache import model_for
 from tamp_cli.world.statekernels import pair_bounds
 from tamp_cli.world.world import World
 

@@ -8,8 +8,8 @@ import pybullet
 import pytest
 
 from tamp_cli.world import pb
-from tamp_cli.world.boundmodel import model_for
 from tamp_cli.world.collision import CollisionChecker
+from tamp_cli.world.modelcache import model_for
 from tamp_cli.world.statekernels import edge_radius, part_motion, state_radius
 from tamp_cli.world.world import World
 
