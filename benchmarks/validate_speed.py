@@ -44,15 +44,8 @@ from tamp_cli.world.bounds import PREFILTER_MARGIN_M
 from tamp_cli.world.collision import CollisionChecker
 from tamp_cli.world.ik import IKStatus, solve_ik
 from tamp_cli.world.recheck.prefilter import Prefilter
-from tamp_cli.world.recheck.validate import (
-    PathCheck,
-    _batches,
-    _first,
-    _first_of,
-    _relevant_queries,
-    _split,
-    validate_path,
-)
+from tamp_cli.world.recheck.queries import _first, _relevant_queries, _split
+from tamp_cli.world.recheck.validate import PathCheck, _batches, _first_of, validate_path
 from tamp_cli.world.world import World
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table_cleaning.yaml"

@@ -22,7 +22,8 @@ from tamp_cli.world import pb
 from tamp_cli.world.bounds import _link_points
 from tamp_cli.world.collision import DEFAULT_TOLERANCE_M, CollisionChecker
 from tamp_cli.world.recheck.certify import certify_path
-from tamp_cli.world.recheck.validate import first_collision, validate_path
+from tamp_cli.world.recheck.queries import first_collision
+from tamp_cli.world.recheck.validate import validate_path
 from tamp_cli.world.world import World
 from tests.conftest import PAPER_SCENARIO
 

@@ -10,7 +10,7 @@ from tamp_cli.geometry import Primitive, WorldSpec
 from tamp_cli.world.acm import gripper_touch, held_touch
 from tamp_cli.world.collision import CollisionChecker, edge_order
 from tamp_cli.world.ik import solve_ik
-from tamp_cli.world.recheck.validate import first_collision
+from tamp_cli.world.recheck.queries import first_collision
 from tamp_cli.world.world import World
 
 from .conftest import ABOVE_TABLE_Q, INTO_TABLE_Q, SELF_COLLISION_Q, tray_grasp

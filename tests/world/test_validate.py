@@ -15,14 +15,8 @@ from tamp_cli.world.bounds import PREFILTER_MARGIN_M, Capsule, body_boxes, held_
 from tamp_cli.world.collision import DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M, CollisionChecker
 from tamp_cli.world.kinematics import Kinematics
 from tamp_cli.world.recheck.prefilter import Prefilter, segment_distance
-from tamp_cli.world.recheck.validate import (
-    PathCheck,
-    _batches,
-    _relevant_queries,
-    _split,
-    first_collision,
-    validate_path,
-)
+from tamp_cli.world.recheck.queries import _relevant_queries, _split, first_collision
+from tamp_cli.world.recheck.validate import PathCheck, _batches, validate_path
 from tamp_cli.world.world import World
 
 from .conftest import ABOVE_TABLE_Q, INTO_TABLE_Q, SELF_COLLISION_Q, tray_grasp

@@ -26,15 +26,13 @@ from tamp_cli.world import pb
 from tamp_cli.world.collision import DEFAULT_BASE_TOLERANCE_M, DEFAULT_TOLERANCE_M
 from tamp_cli.world.motion_bound import HELD, MotionBound, motion_bound_for
 from tamp_cli.world.recheck.prefilter import Prefilter, QueryKey, plan_for
+from tamp_cli.world.recheck.queries import _Query, _relevant_queries, _split
 from tamp_cli.world.recheck.validate import (
     VALIDATE_RESOLUTION_RAD,
     PathCheck,
     SampleBounds,
     _by_row,
     _collision_failure,
-    _Query,
-    _relevant_queries,
-    _split,
 )
 from tamp_cli.world.world import World
 
