@@ -15,10 +15,20 @@ def _box_distance(points: np.ndarray, centre: np.ndarray, rot: np.ndarray, half:
     return np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=-1)
 
 
+def _point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Exact distance [m] of each of ``points`` (m, 3) from the segment ``a``-``b``: at most the distance
+    to any sample of the segment, so a bound below it is below every sampled distance too."""
+    d = b - a
+    length2 = float(d @ d)
+    t = np.zeros(len(points)) if length2 == 0.0 else np.clip((points - a) @ d / length2, 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * d), axis=1)
+
+
 def test_capsule_bounds_are_below_the_true_distances() -> None:
     """Capsule-vs-box and capsule-vs-capsule bounds (refined all the way: margin 1 m) never exceed the
-    distance measured along 2001 points of each segment, and for boxes come within the sampling allowance
-    (half the spacing of the kernel's 8 points) of it."""
+    distance measured from 2001 points of the first segment (to the boxes, and exactly to the second
+    segment), and for boxes come within the sampling allowance (half the spacing of the kernel's 8 points)
+    of it."""
     rng = np.random.default_rng(12)
     n, caps, boxes = 200, 2, 3
     rot = np.tile(np.eye(3), (n, 2, 1, 1))  # frame 1 carries both capsules, at the identity
@@ -73,8 +83,7 @@ def test_capsule_bounds_are_below_the_true_distances() -> None:
             true = _box_distance(points, centre[k], box_rot[k], half[k]).min() - radius[0]
             assert out[0, k] <= true + 1e-12, (s, k, out[0, k], true)
             assert out[0, k] >= true - half_length[0] / 7 - half_length[0] / 1000 - 1e-9, (s, k, out[0, k], true)
-        other = a[1] + samples * (b[1] - a[1])
-        pair = np.linalg.norm(points[:, None] - other[None], axis=-1).min() - radius.sum()
+        pair = _point_segment_distance(points, a[1], b[1]).min() - radius.sum()
         assert out[0, boxes] <= pair + 1e-12, (s, out[0, boxes], pair)
 
 
