@@ -33,14 +33,8 @@ def _planner_edges(world: World, reference: CollisionChecker, rng: np.random.Gen
     return edges
 
 
-def test_colliding_edges_are_decided_before_the_edge_scan(
-    world: World, checker: CollisionChecker, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """With the tray held and the planning clearance in force: every verdict and first failing state is the
-    PyBullet checker's, and an edge that fails at one of the pre-tested states never reaches the (far
-    costlier) edge scan. Each edge is checked both ways, outside and inside a motion."""
-    world.attach("tray1", at_q=tray_grasp(world, checker, "tray1"))
-    reference, bound = CollisionChecker(world), BoundChecker(world)
+def _count_edge_scans(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """Count the checker's calls of the edge scan kernel: the returned list's one item, reset by the caller."""
     scans = [0]
     real_scan = boundcheck._edge_scan
 
@@ -49,6 +43,18 @@ def test_colliding_edges_are_decided_before_the_edge_scan(
         return real_scan(*args)
 
     monkeypatch.setattr(boundcheck, "_edge_scan", counted)
+    return scans
+
+
+def test_colliding_edges_are_decided_before_the_edge_scan(
+    world: World, checker: CollisionChecker, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the tray held and the planning clearance in force: every verdict and first failing state is the
+    PyBullet checker's, and an edge that fails at one of the pre-tested states never reaches the (far
+    costlier) edge scan. Each edge is checked both ways, outside and inside a motion."""
+    world.attach("tray1", at_q=tray_grasp(world, checker, "tray1"))
+    reference, bound = CollisionChecker(world), BoundChecker(world)
+    scans = _count_edge_scans(monkeypatch)
     monkeypatch.setattr(boundcheck, "PRETEST_WORTH", 0.0)  # always pre-test (random edges are mostly free)
     edges = _planner_edges(world, reference, np.random.default_rng(11), 80)
     early = late = proven = 0
@@ -80,14 +86,7 @@ def test_the_pretest_pauses_while_edges_are_free(
     after a run of edges that fail at their far end it runs again (the same edge needs no scan). The
     verdicts and first failing states stay the PyBullet checker's throughout."""
     reference, bound = CollisionChecker(world), BoundChecker(world)
-    scans = [0]
-    real_scan = boundcheck._edge_scan
-
-    def counted(*args: Any) -> Any:
-        scans[0] += 1
-        return real_scan(*args)
-
-    monkeypatch.setattr(boundcheck, "_edge_scan", counted)
+    scans = _count_edge_scans(monkeypatch)
     rng = np.random.default_rng(3)
     into = (np.array(ABOVE_TABLE_Q), np.array(INTO_TABLE_Q))
 
